@@ -1,0 +1,24 @@
+"""``maglev validate SPEC``: read and check a spec without designing."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from maglev_design.cli.console import OK, err, out, run_command
+
+
+def main(spec_path: Path, overrides: tuple[str, ...]) -> int:
+    def body() -> int:
+        from maglev_design.spec.load import load_spec
+
+        spec = load_spec(spec_path, overrides)
+        kinds = ", ".join(f"{d.name} ({d.kind})" for d in spec.designs) or "none"
+        model = "nonlinear model" if spec.model else f"linear plant ({spec.plant.form})"
+        out(f"{spec_path}: ok: {spec.name}: {len(spec.parameters)} parameters, {model}, "
+            f"{len(spec.blocks)} blocks, {len(spec.cases)} cases, designs: {kinds}")
+        return OK
+
+    code = run_command(body)
+    if code:
+        err(f"{spec_path}: invalid")
+    return code

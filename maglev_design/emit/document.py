@@ -1,0 +1,99 @@
+"""The JSON document of ``maglev design --json`` (schema_version 1), built in one place.
+
+The field list is a public interface (see ``docs/json.md`` and the shipped JSON Schema
+``maglev_design/schemas/design-output.schema.json``): add fields freely, never rename or drop one
+without bumping ``SCHEMA_VERSION``.  Every number is SI.
+"""
+
+from __future__ import annotations
+
+from maglev_design import __version__
+from maglev_design.errors import DesignError
+from maglev_design.lti import TransferFunction, complex_json
+from maglev_design.model.linearize import LinearModel
+from maglev_design.pipeline import DesignRun
+
+SCHEMA_VERSION = 1
+
+
+def tf_json(tf: TransferFunction) -> dict:
+    """num/den/dt plus the zero-pole-gain form."""
+    out = tf.to_json()
+    out["zeros"] = complex_json(tf.zeros())
+    out["poles"] = complex_json(tf.poles())
+    out["gain"] = tf.monic().leading_gain
+    return out
+
+
+def linear_model_json(lin: LinearModel, symbolic: dict[str, str] | None = None) -> dict:
+    out: dict = {"states": list(lin.states), "inputs": list(lin.inputs), "outputs": list(lin.outputs)}
+    if lin.ss is not None:
+        out.update({k: [list(r) for r in getattr(lin.ss, k)] for k in "ABCD"})
+    else:
+        out.update({"A": [], "B": [], "C": [], "D": []})
+    tf = lin.tf.monic()
+    out["transfer_function"] = {"num": list(tf.num), "den": list(tf.den), "dt": None}
+    out["poles"] = complex_json(lin.poles)
+    out["zeros"] = complex_json(lin.tf.zeros())
+    out["gain"] = tf.leading_gain
+    out["gain_sign"] = lin.gain_sign
+    out["stable"] = lin.stable
+    if symbolic:
+        out["symbolic"] = dict(symbolic)
+    return out
+
+
+def design_json(result) -> dict:
+    if isinstance(result, DesignError):
+        return {"error": {"reason": result.reason, **({"details": result.details} if result.details else {})}}
+    return result.to_json()
+
+
+def build_document(run: DesignRun, overrides: tuple[str, ...] = ()) -> dict:
+    """The whole document for one design run (plain JSON types only)."""
+    spec = run.spec
+    units = {p.name: p.unit for p in spec.parameters}
+    units.update({d.name: d.unit for d in spec.derived})
+    if spec.model is not None:
+        for s in spec.model.states + spec.model.inputs:
+            units[s.name] = s.unit
+    nominal = run.nominal
+    warnings: list[str] = []
+    notes: list[str] = []
+    if nominal.equilibrium is not None:
+        notes += list(nominal.equilibrium.notes)
+    for name, d in run.designs.items():
+        if isinstance(d, DesignError):
+            warnings.append(f"design '{name}': {d.reason}")
+        else:
+            warnings += [f"design '{name}': {w}" for w in d.warnings]
+    doc = {
+        "schema_version": SCHEMA_VERSION,
+        "tool": {"name": "maglev-design", "version": __version__},
+        "spec": {"name": spec.name, "file": spec.file, "sha256": spec.sha256,
+                 "description": spec.description, "source": spec.source},
+        "overrides": list(overrides),
+        "parameters": {k: float(v) for k, v in nominal.values.items()},
+        "units": units,
+        "operating_point": dict(nominal.equilibrium.values) if nominal.equilibrium else {},
+        "linear_model": linear_model_json(nominal.linear, run.symbolic),
+        "blocks": {name: {**tf_json(tf), **_block_meta(spec, name)} for name, tf in nominal.blocks.items()},
+        "cases": [
+            {"name": c.name, "parameters": c.overrides,
+             "operating_point": dict(c.point.equilibrium.values) if c.point.equilibrium else {},
+             "linear_model": linear_model_json(c.point.linear)}
+            for c in run.cases
+        ],
+        "designs": {name: design_json(d) for name, d in run.designs.items()},
+        "notes": notes,
+        "warnings": warnings,
+    }
+    errors = {name: d.reason for name, d in run.designs.items() if isinstance(d, DesignError)}
+    if errors:
+        doc["error"] = {"designs": errors}
+    return doc
+
+
+def _block_meta(spec, name: str) -> dict:
+    block = next(b for b in spec.blocks if b.name == name)
+    return {"description": block.description, "input_unit": block.input_unit, "output_unit": block.output_unit}

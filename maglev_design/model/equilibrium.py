@@ -1,0 +1,113 @@
+"""The operating point: fixed values plus the unknowns solved from ``f(x, u) = 0``."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from maglev_design.errors import ModelError
+from maglev_design.model.nonlinear import SymbolicModel
+from maglev_design.spec.schema import NonlinearModel, OperatingPoint
+
+
+@dataclass(frozen=True)
+class Equilibrium:
+    """Values of every state and input at the operating point (SI), and how they were found."""
+
+    values: dict[str, float]
+    solved: tuple[str, ...]
+    notes: tuple[str, ...] = ()
+
+
+def solve_equilibrium(
+    sym: SymbolicModel, model: NonlinearModel, op: OperatingPoint, constants: dict[str, float],
+    file: str = "", line_of=lambda *p: None,
+) -> Equilibrium:
+    """Solve ``f(x, u) = 0`` for ``op.solve`` with ``op.fixed`` and the constants substituted.
+
+    Roots are filtered by the states' and inputs' ``min``/``max`` bounds; when several remain the
+    first (in solver order) is taken and a note says which.  No root: :class:`ModelError`.
+    """
+    import sympy
+
+    numbers = {sym.parameters[k]: v for k, v in constants.items() if k in sym.parameters}
+    fixed = {}
+    for name, expr in op.fixed:
+        try:
+            fixed[name] = expr.evaluate(constants)
+        except ValueError as exc:
+            raise ModelError(str(exc), key=f"operating_point.fix.{name}", file=file,
+                             line=line_of("operating_point", "fix", name)) from None
+    signals = sym.signals
+    subs = {**numbers, **{signals[k]: v for k, v in fixed.items()}}
+    unknowns = [signals[n] for n in op.solve]
+    equations = []
+    for state, f in zip(model.states, sym.f, strict=True):
+        e = f.subs(subs)
+        if e.free_symbols:
+            equations.append(e)
+        elif abs(complex(e)) > 1e-9:
+            raise ModelError(
+                f"no equilibrium: d{state.name}/dt = {float(sympy.re(e)):.6g} at the fixed values, not 0",
+                key=f"model.dynamics.{state.name}", file=file, line=line_of("model", "dynamics", state.name))
+    bounds = _bounds(model, constants)
+    roots = _roots(equations, unknowns, op, sympy) if unknowns else [{}]
+    feasible = [r for r in roots if all(_within(bounds.get(n), v) for n, v in r.items())]
+    where = "operating_point.solve"
+    if not roots:
+        raise ModelError(f"no equilibrium: f(x, u) = 0 has no real solution for {', '.join(op.solve)}",
+                         key=where, file=file, line=line_of("operating_point", "solve"))
+    if not feasible:
+        shown = "; ".join(", ".join(f"{k} = {v:.6g}" for k, v in r.items()) for r in roots[:4])
+        raise ModelError(f"no equilibrium inside the bounds (min/max of the states and inputs); roots: {shown}",
+                         key=where, file=file, line=line_of("operating_point", "solve"))
+    notes = []
+    if len(roots) > 1:
+        chosen = ", ".join(f"{k} = {v:.6g}" for k, v in feasible[0].items())
+        notes.append(f"{len(roots)} equilibria found, {len(feasible)} inside the bounds; using {chosen}")
+    values = {**fixed, **feasible[0]}
+    return Equilibrium({n: values[n] for n in signals}, tuple(op.solve), tuple(notes))
+
+
+def _bounds(model: NonlinearModel, constants: dict[str, float]) -> dict[str, tuple[float, float]]:
+    out = {}
+    for s in model.states + model.inputs:
+        lo = s.minimum.evaluate(constants) if s.minimum is not None else -math.inf
+        hi = s.maximum.evaluate(constants) if s.maximum is not None else math.inf
+        out[s.name] = (lo, hi)
+    return out
+
+
+def _within(bound, value: float) -> bool:
+    return bound is None or bound[0] <= value <= bound[1]
+
+
+def _roots(equations, unknowns, op: OperatingPoint, sympy) -> list[dict[str, float]]:
+    """Real roots by ``sympy.solve``; numerical ``nsolve`` from the guesses when that fails."""
+    if not equations:
+        raise ModelError(f"the equilibrium does not determine {', '.join(map(str, unknowns))} "
+                         "(every equation holds whatever their values)", key="operating_point.solve")
+    try:
+        found = sympy.solve(equations, unknowns, dict=True)
+    except (NotImplementedError, ValueError, TypeError):
+        found = None
+    roots = []
+    if found:
+        for sol in found:
+            if set(sol) != set(unknowns):
+                raise ModelError(f"the equilibrium does not determine {', '.join(str(u) for u in unknowns if u not in sol)}",
+                                 key="operating_point.solve")
+            try:
+                values = {str(k): complex(v.evalf()) for k, v in sol.items()}
+            except TypeError:
+                continue
+            if all(abs(v.imag) <= 1e-9 * (1 + abs(v.real)) for v in values.values()):
+                roots.append({k: v.real for k, v in values.items()})
+        return roots
+    guess = dict(op.guess)
+    start = [guess.get(str(u), 1.0) for u in unknowns]
+    try:
+        sol = sympy.nsolve(equations, unknowns, start, dict=True)
+    except (ValueError, ZeroDivisionError, TypeError):
+        return []
+    return [{str(k): float(sympy.re(v)) for k, v in s.items()} for s in sol]

@@ -1,0 +1,85 @@
+"""From a validated spec to the numbers of its plant: operating point, linear model, blocks, cases."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from maglev_design.errors import ModelError
+from maglev_design.lti import TransferFunction
+from maglev_design.model.equilibrium import Equilibrium, solve_equilibrium
+from maglev_design.model.linearize import (
+    LinearModel,
+    evaluate_tf,
+    jacobians,
+    linear_plant_model,
+    linearize,
+    symbolic_entries,
+)
+from maglev_design.model.nonlinear import symbolic_model
+from maglev_design.spec.schema import Spec
+
+
+@dataclass(frozen=True)
+class PlantPoint:
+    """The plant at one set of parameter values."""
+
+    values: dict[str, float]  # parameters and derived constants, SI
+    equilibrium: Equilibrium | None
+    linear: LinearModel
+    blocks: dict[str, TransferFunction]
+
+
+class PlantBuilder:
+    """Builds the symbolic model of a spec once and evaluates it for any parameter values.
+
+    Examples
+    --------
+    >>> from maglev_design.spec.load import load_spec
+    >>> builder = PlantBuilder(load_spec("specs/inteco_mls.yaml"))  # doctest: +SKIP
+    >>> builder.at().linear.tf.den  # doctest: +SKIP
+    """
+
+    def __init__(self, spec: Spec):
+        self.spec = spec
+        self._sym = self._jac = None
+        self._symbolic: dict[str, str] = {}
+        if spec.model is not None:
+            constants = [p.name for p in spec.parameters] + [d.name for d in spec.derived]
+            self._sym = symbolic_model(spec.model, constants)
+            self._jac = jacobians(self._sym)
+            self._symbolic = symbolic_entries(self._jac)
+
+    @property
+    def symbolic(self) -> dict[str, str]:
+        """Closed forms of the nonzero Jacobian entries (``a21``, ``b3``, ...)."""
+        return dict(self._symbolic)
+
+    def at(self, overrides: Mapping[str, float] | None = None) -> PlantPoint:
+        """Operating point, linear model and blocks with ``overrides`` on the parameters."""
+        spec = self.spec
+        values = spec.values(overrides)
+        blocks = {}
+        for block in spec.blocks:
+            try:
+                blocks[block.name] = evaluate_tf(block.form, block.entries, values, f"blocks.{block.name}")
+            except ModelError as exc:
+                raise _located(exc, spec, "blocks", block.name) from None
+        if spec.model is None:
+            try:
+                return PlantPoint(values, None, linear_plant_model(spec.plant, values), blocks)
+            except ModelError as exc:
+                raise _located(exc, spec, "plant") from None
+        model = spec.model
+        eq = solve_equilibrium(self._sym, model, spec.operating_point, values, spec.file, spec.line)
+        names = (model.state_names, model.input_names, tuple(o.name for o in model.outputs))
+        try:
+            lin = linearize(self._sym, self._jac, eq.values, values, names, self._symbolic)
+        except ModelError as exc:
+            raise _located(exc, spec, *exc.key.split(".")) from None
+        return PlantPoint(values, eq, lin, blocks)
+
+
+def _located(exc: ModelError, spec: Spec, *path: str) -> ModelError:
+    key = exc.key or ".".join(path)
+    return ModelError(str(exc), key=key, file=spec.file, line=spec.line(*key.split(".")))

@@ -1,0 +1,57 @@
+"""The whole design run of a spec, in plain sight: spec -> model -> synthesis -> results.
+
+Pure: it takes a validated :class:`~maglev_design.spec.schema.Spec` and returns frozen results;
+reading files and printing belong to ``cli/``, turning results into JSON to ``emit/``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from maglev_design.errors import DesignError
+from maglev_design.model.plant import PlantBuilder, PlantPoint
+from maglev_design.spec.schema import Spec
+from maglev_design.synthesis.result import DesignResult
+
+
+@dataclass(frozen=True)
+class CaseResult:
+    """The plant at one parameter case of the spec."""
+
+    name: str
+    overrides: dict[str, float]
+    point: PlantPoint
+
+
+@dataclass(frozen=True)
+class DesignRun:
+    """Everything ``maglev design`` computes for one spec."""
+
+    spec: Spec
+    symbolic: dict[str, str]
+    nominal: PlantPoint
+    cases: tuple[CaseResult, ...]
+    designs: dict[str, DesignResult | DesignError]
+
+
+def run(spec: Spec, only: tuple[str, ...] = ()) -> DesignRun:
+    """Build the plant (nominal and per case) and compute every design (or those in ``only``).
+
+    A design that cannot meet its target is kept as its :class:`DesignError`; the others are still
+    computed.
+    """
+    builder = PlantBuilder(spec)
+    nominal = builder.at()
+    cases = tuple(CaseResult(c.name, dict(c.parameters), builder.at(dict(c.parameters))) for c in spec.cases)
+    designs: dict[str, DesignResult | DesignError] = {}
+    for ds in spec.designs:
+        if only and ds.name not in only:
+            continue
+        from maglev_design.synthesis.run import run_design
+
+        try:
+            designs[ds.name] = run_design(ds, nominal, cases)
+        except DesignError as exc:
+            exc.design = ds.name
+            designs[ds.name] = exc
+    return DesignRun(spec, builder.symbolic, nominal, cases, designs)

@@ -1,0 +1,257 @@
+"""The ``designs`` section: which methods exist and which options each takes.
+
+Only the description lives here (names, types, units, allowed values); the methods themselves are
+in ``maglev_design/synthesis``.  Each option is converted to SI when the spec is read, so a design
+function never sees a unit string.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from maglev_design.spec.schema import DesignSpec
+
+if TYPE_CHECKING:
+    from maglev_design.spec.validate import Checker
+
+DISCRETE_METHODS = ("backward_euler", "forward_euler", "tustin", "zoh", "matched")
+SAMPLE_TIME_RULES = ("wn_multiple", "bandwidth_multiple")
+
+
+@dataclass(frozen=True)
+class Option:
+    """One option of a design: ``kind`` says how it is read, ``unit`` its SI unit."""
+
+    kind: str  # quantity | fraction | positive | number | bool | choice | poles | sample_time | ...
+    help: str
+    unit: str = ""
+    choices: tuple[str, ...] = ()
+
+
+TARGETS = {
+    "overshoot": Option("fraction", "maximum overshoot Mp, e.g. '80 %'"),
+    "settling_time": Option("quantity", "settling time Ts, e.g. '0.7 s'", "s"),
+    "zeta": Option("fraction", "damping ratio of the dominant poles"),
+    "wn": Option("quantity", "natural frequency of the dominant poles", "rad/s"),
+    "poles": Option("poles", "explicit dominant poles, [[re, im], ...] or numbers"),
+    "settling_constant": Option("positive", "c in wn = c/(zeta*Ts); 4.6 by default (ESPE annex A)"),
+    "rise_time": Option("quantity", "optional rise-time check wn >= 1.8/Tr", "s"),
+    "settling_band": Option("fraction", "band of the settling time of step figures; 2 % by default"),
+}
+SAMPLING = {
+    "sample_time": Option("sample_time", "fixed 'T ms', or {rule: wn_multiple|bandwidth_multiple, factor: N}"),
+    "discrete": Option("discrete", f"discretisations to compute: list of {', '.join(DISCRETE_METHODS)} "
+                                   "(or {method: tustin, prewarp: 'w rad/s'})"),
+}
+PLANE = {"plane": Option("choice", "design plane", choices=("s", "z"))}
+
+KINDS: dict[str, dict[str, Option]] = {
+    "p": {**TARGETS, **PLANE, **SAMPLING},
+    "pi": {**TARGETS, **PLANE, **SAMPLING, "zero": Option("number", "PI zero position (s-plane)")},
+    "pd": {**TARGETS, **PLANE, **SAMPLING,
+           "steady_state_error": Option("fraction", "rescale K to reach this position error (ESPE: 5 %)")},
+    "pid": {**TARGETS, **PLANE, **SAMPLING,
+            "zero_split": Option("fraction", "share of the compensation angle for the first zero; 49 % by default"),
+            "zero": Option("number", "fix one zero (s or z plane) and solve the other")},
+    "state_feedback": {
+        **TARGETS, **PLANE,
+        "sample_times": Option("sample_times", "list of sample times; one discrete design per entry"),
+        "sample_time": Option("sample_time", "one sample time (same as sample_times: [T])"),
+        "method": Option("choice", "gain computation", choices=("ackermann", "place")),
+        "extra_poles": Option("extra_poles", "remaining poles: {multiple: 10} (x zeta*wn, ESPE) or a list"),
+        "integral": Option("bool", "add integral action on the output error"),
+        "integral_pole": Option("extra_poles", "pole of the integrator state: {multiple: m} or [pole]"),
+        "observer": Option("observer", "full-order observer: {multiple: 5, form: predictor|current} or {poles: [...]}"),
+    },
+}
+
+
+def check_designs(ck: Checker, raw) -> tuple[DesignSpec, ...]:
+    """Validate every entry of ``designs`` (all problems reported, none computed)."""
+    out = []
+    for name, value in ck.mapping(("designs",), raw or {}).items():
+        path = ("designs", name)
+        if not ck.name(path, name):
+            continue
+        if not isinstance(value, dict):
+            ck.add(path, "expected a mapping with at least 'kind'")
+            continue
+        kind = value.get("kind")
+        if kind not in KINDS:
+            ck.add((*path, "kind"), f"unknown design kind {kind!r}; known: {', '.join(KINDS)}")
+            continue
+        options = {}
+        for key, item in value.items():
+            if key == "kind":
+                continue
+            rule = KINDS[kind].get(key)
+            if rule is None:
+                ck.add((*path, key), f"unknown option for kind '{kind}'; expected one of: {', '.join(sorted(KINDS[kind]))}")
+                continue
+            converted = _read(ck, (*path, key), item, rule)
+            if converted is not None:
+                options[key] = converted
+        out.append(DesignSpec(name, kind, options, ck.doc.line(path)))
+    return tuple(out)
+
+
+def _read(ck: Checker, path, value, rule: Option):
+    reader = _READERS[rule.kind]
+    return reader(ck, path, value, rule)
+
+
+def _quantity(ck, path, value, rule):
+    v = ck.quantity(path, value, rule.unit or None)
+    if v is not None and v <= 0:
+        ck.add(path, "must be positive")
+        return None
+    return v
+
+
+def _fraction(ck, path, value, rule):
+    v = ck.quantity(path, value, "")
+    if v is not None and not 0 < v < 1:
+        ck.add(path, f"must be between 0 and 1 (got {v:g}; write percentages as '80 %')")
+        return None
+    return v
+
+
+def _positive(ck, path, value, rule):
+    return _quantity(ck, path, value, Option("quantity", "", ""))
+
+
+def _number(ck, path, value, rule):
+    return ck.quantity(path, value, "")
+
+
+def _bool(ck, path, value, rule):
+    if not isinstance(value, bool):
+        ck.add(path, "expected true or false")
+        return None
+    return value
+
+
+def _choice(ck, path, value, rule):
+    if value not in rule.choices:
+        ck.add(path, f"expected one of: {', '.join(rule.choices)}; got {value!r}")
+        return None
+    return value
+
+
+def _complex(ck, path, item) -> complex | None:
+    if isinstance(item, list) and len(item) == 2:
+        re_, im = (ck.quantity((*path, str(i)), v, "") for i, v in enumerate(item))
+        return None if re_ is None or im is None else complex(re_, im)
+    if isinstance(item, (int, float)) and not isinstance(item, bool):
+        return complex(item)
+    if isinstance(item, str):
+        try:
+            return complex(item.replace(" ", "").replace("i", "j"))
+        except ValueError:
+            pass
+    ck.add(path, f"expected a pole as a number, [re, im] or 'a+bj', got {item!r}")
+    return None
+
+
+def _poles(ck, path, value, rule):
+    if not isinstance(value, list) or not value:
+        ck.add(path, "expected a non-empty list of poles")
+        return None
+    poles = [_complex(ck, (*path, str(i)), item) for i, item in enumerate(value)]
+    if any(p is None for p in poles):
+        return None
+    # a complex pole given alone stands for its conjugate pair
+    full = []
+    for p in poles:
+        full.append(p)
+        if p.imag != 0 and not any(abs(q - p.conjugate()) < 1e-12 * max(1.0, abs(p)) for q in poles):
+            full.append(p.conjugate())
+    return tuple(full)
+
+
+def _sample_time(ck, path, value, rule):
+    if isinstance(value, dict):
+        m = ck.mapping(path, value, {"rule": "", "factor": "", "digits": ""}, required=("rule",))
+        if m.get("rule") not in SAMPLE_TIME_RULES:
+            ck.add((*path, "rule"), f"expected one of: {', '.join(SAMPLE_TIME_RULES)}")
+            return None
+        factor = ck.quantity((*path, "factor"), m.get("factor", 25), "")
+        digits = m.get("digits", 1)
+        if not isinstance(digits, int) or isinstance(digits, bool) or not 1 <= digits <= 6:
+            ck.add((*path, "digits"), "expected a whole number from 1 to 6")
+            return None
+        if factor is None or factor <= 1:
+            ck.add((*path, "factor"), "must be a number above 1")
+            return None
+        return {"rule": m["rule"], "factor": factor, "digits": digits}
+    return _quantity(ck, path, value, Option("quantity", "", "s"))
+
+
+def _sample_times(ck, path, value, rule):
+    if not isinstance(value, list) or not value:
+        ck.add(path, "expected a non-empty list of sample times")
+        return None
+    out = [_quantity(ck, (*path, str(i)), v, Option("quantity", "", "s")) for i, v in enumerate(value)]
+    return None if any(v is None for v in out) else tuple(out)
+
+
+def _discrete(ck, path, value, rule):
+    if not isinstance(value, list):
+        value = [value]
+    out = []
+    for i, item in enumerate(value):
+        p = (*path, str(i))
+        prewarp = None
+        if isinstance(item, dict):
+            m = ck.mapping(p, item, {"method": "", "prewarp": ""}, required=("method",))
+            item = m.get("method")
+            if "prewarp" in m:
+                prewarp = _quantity(ck, (*p, "prewarp"), m["prewarp"], Option("quantity", "", "rad/s"))
+        if item not in DISCRETE_METHODS:
+            ck.add(p, f"unknown discretisation {item!r}; expected one of: {', '.join(DISCRETE_METHODS)}")
+            continue
+        if prewarp is not None and item != "tustin":
+            ck.add(p, "prewarp applies to tustin only")
+            continue
+        out.append({"method": item, "prewarp": prewarp})
+    return tuple(out)
+
+
+def _extra_poles(ck, path, value, rule):
+    if isinstance(value, dict):
+        m = ck.mapping(path, value, {"multiple": ""}, required=("multiple",))
+        mult = _positive(ck, (*path, "multiple"), m["multiple"], rule) if "multiple" in m else None
+        return None if mult is None else {"multiple": mult}
+    poles = _poles(ck, path, value, rule)
+    return None if poles is None else {"poles": poles}
+
+
+def _observer(ck, path, value, rule):
+    m = ck.mapping(path, value, {"multiple": "", "poles": "", "form": ""})
+    if ("multiple" in m) == ("poles" in m):
+        ck.add(path, "give exactly one of 'multiple' or 'poles'")
+        return None
+    out: dict = {"form": m.get("form", "predictor")}
+    if out["form"] not in ("predictor", "current"):
+        ck.add((*path, "form"), "expected predictor or current")
+        return None
+    if "multiple" in m:
+        mult = _positive(ck, (*path, "multiple"), m["multiple"], rule)
+        if mult is None:
+            return None
+        out["multiple"] = mult
+    else:
+        poles = _poles(ck, (*path, "poles"), m["poles"], rule)
+        if poles is None:
+            return None
+        out["poles"] = poles
+    return out
+
+
+_READERS = {
+    "quantity": _quantity, "fraction": _fraction, "positive": _positive, "number": _number,
+    "bool": _bool, "choice": _choice, "poles": _poles, "sample_time": _sample_time,
+    "sample_times": _sample_times, "discrete": _discrete, "extra_poles": _extra_poles,
+    "observer": _observer,
+}

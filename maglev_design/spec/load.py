@@ -1,0 +1,100 @@
+"""Read a spec file, apply ``--set`` overrides, validate: the one entry point of ``spec/``."""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+from collections.abc import Sequence
+from pathlib import Path as FsPath
+
+import yaml
+
+from maglev_design.errors import SpecError, UsageError
+from maglev_design.spec.schema import Spec
+from maglev_design.spec.validate import TOP_KEYS, build_spec
+from maglev_design.spec.yamlio import YamlDocument, read_yaml
+
+
+def read_spec_file(path: str | FsPath) -> tuple[str, bytes]:
+    """The text and bytes of a spec file, or a :class:`SpecError` naming the file."""
+    name = str(path)
+    try:
+        data = FsPath(path).read_bytes()
+    except FileNotFoundError:
+        raise SpecError.single(name, None, "", "no such file") from None
+    except IsADirectoryError:
+        raise SpecError.single(name, None, "", "is a directory, expected a YAML file") from None
+    except OSError as exc:
+        raise SpecError.single(name, None, "", f"cannot read: {exc.strerror or exc}") from None
+    try:
+        return data.decode("utf-8"), data
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise SpecError.single(name, line, "", "not UTF-8 text") from None
+
+
+def load_spec(path: str | FsPath, overrides: Sequence[str] = ()) -> Spec:
+    """Load and validate a spec; ``overrides`` are ``NAME=VALUE`` strings as given to ``--set``.
+
+    Examples
+    --------
+    >>> spec = load_spec("specs/inteco_mls.yaml", ["x10=6 mm"])  # doctest: +SKIP
+    >>> spec.values()["x10"]  # doctest: +SKIP
+    0.006
+    """
+    text, data = read_spec_file(path)
+    doc = read_yaml(text, str(path))
+    apply_overrides(doc, overrides)
+    return build_spec(doc, hashlib.sha256(data).hexdigest())
+
+
+def parse_override(item: str) -> tuple[str, object]:
+    """Split ``NAME=VALUE``; the value is read as a YAML scalar/list (``70%`` stays text)."""
+    name, sep, value = item.partition("=")
+    name = name.strip()
+    if not sep or not name or not value.strip():
+        raise UsageError(f"--set {item!r}: expected NAME=VALUE (e.g. --set x10=6mm or --set designs.pd.overshoot=70%)")
+    try:
+        parsed = yaml.safe_load(value)
+    except yaml.YAMLError:
+        raise UsageError(f"--set {item!r}: the value is not a number, quantity or list") from None
+    if isinstance(parsed, (dict,)) or parsed is None:
+        raise UsageError(f"--set {item!r}: the value must be a number, a quantity like '6 mm' or a list")
+    return name, parsed
+
+
+def apply_overrides(doc: YamlDocument, overrides: Sequence[str]) -> None:
+    """Apply ``--set`` items to the raw data in place (parameters by name, anything by dotted path)."""
+    data = doc.data
+    assert isinstance(data, dict)
+    params = data.get("parameters") if isinstance(data.get("parameters"), dict) else {}
+    for item in overrides:
+        name, value = parse_override(item)
+        if "." not in name:
+            if name not in params:
+                hint = difflib.get_close_matches(name, list(params), n=3)
+                also = f"; did you mean {', '.join(hint)}?" if hint else f"; parameters: {', '.join(params)}"
+                raise UsageError(f"--set {name}: no parameter '{name}' in {doc.file}{also}")
+            if isinstance(params[name], dict):
+                params[name]["value"] = value
+            else:
+                params[name] = value
+            continue
+        keys = name.split(".")
+        if keys[0] not in TOP_KEYS:
+            raise UsageError(f"--set {name}: '{keys[0]}' is not a spec section ({', '.join(TOP_KEYS)})")
+        node = data
+        for i, key in enumerate(keys[:-1]):
+            if isinstance(node, list) and key.isdigit() and int(key) < len(node):
+                node = node[int(key)]
+            elif isinstance(node, dict) and key in node:
+                node = node[key]
+            else:
+                raise UsageError(f"--set {name}: {'.'.join(keys[: i + 1])} does not exist in {doc.file}")
+        last = keys[-1]
+        if isinstance(node, list) and last.isdigit() and int(last) < len(node):
+            node[int(last)] = value
+        elif isinstance(node, dict):
+            node[last] = value
+        else:
+            raise UsageError(f"--set {name}: cannot set '{last}' inside {'.'.join(keys[:-1])}")

@@ -1,0 +1,435 @@
+"""Turn the raw YAML data of a spec into a :class:`~maglev_design.spec.schema.Spec`.
+
+Every problem of the file is collected (with its line and key path) and reported together in one
+:class:`~maglev_design.errors.SpecError`; nothing is computed here beyond unit conversion and
+parameter arithmetic.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable
+
+from maglev_design.errors import ExpressionError, Problem, SpecError, UnitError
+from maglev_design.spec import designs as design_rules
+from maglev_design.spec.expr import Expression, parse_expression
+from maglev_design.spec.schema import (
+    Block,
+    Case,
+    Derived,
+    LinearPlant,
+    NonlinearModel,
+    OperatingPoint,
+    Parameter,
+    Signal,
+    Spec,
+)
+from maglev_design.spec.units import parse_quantity, parse_unit
+from maglev_design.spec.yamlio import Path, YamlDocument
+
+TOP_KEYS = {
+    "name": "spec name (used for the C prefix and reports)",
+    "description": "free text",
+    "source": "where the rig and its numbers come from",
+    "parameters": "name -> value (number in SI, or 'value unit', or {value, unit, description})",
+    "derived": "name -> expression over parameters",
+    "model": "nonlinear model: states, inputs, outputs, expressions, dynamics",
+    "plant": "linear plant: transfer_function (num/den or zeros/poles/gain) or state_space (A, B, C, D)",
+    "operating_point": "fix: {name: expr}, solve: [names], guess: {name: value}",
+    "blocks": "name -> linear block of the loop (num/den or zeros/poles/gain)",
+    "cases": "name -> {parameter: value} to check designs against",
+    "designs": "name -> design (kind + targets)",
+}
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+_RESERVED = {"pi", "exp", "log", "sqrt", "sin", "cos", "tan", "tanh", "abs", "min", "max", "s", "z"}
+
+
+class Checker:
+    """Collects problems while it reads a YAML document."""
+
+    def __init__(self, doc: YamlDocument):
+        self.doc = doc
+        self.problems: list[Problem] = []
+
+    def add(self, path: Path, message: str) -> None:
+        self.problems.append(self.doc.problem(path, message))
+
+    def mapping(self, path: Path, value, allowed: dict[str, str] | set[str] | None = None,
+                required: tuple[str, ...] = ()) -> dict:
+        if not isinstance(value, dict):
+            self.add(path, f"expected a mapping, got {_kind(value)}")
+            return {}
+        out = {}
+        for key, item in value.items():
+            if not isinstance(key, str):
+                self.add(path, f"keys must be text, got {key!r}")
+                continue
+            if allowed is not None and key not in allowed:
+                self.add((*path, key), f"unknown key; expected one of: {', '.join(sorted(allowed))}")
+                continue
+            out[key] = item
+        for key in required:
+            if key not in value:
+                self.add(path, f"missing required key '{key}'")
+        return out
+
+    def text(self, path: Path, value, default: str = "") -> str:
+        if value is None:
+            return default
+        if not isinstance(value, (str, int, float)) or isinstance(value, bool):
+            self.add(path, f"expected text, got {_kind(value)}")
+            return default
+        return str(value)
+
+    def name(self, path: Path, value) -> bool:
+        if not isinstance(value, str) or not _NAME.match(value):
+            self.add(path, f"{value!r} is not a valid name (letters, digits, _; not starting with a digit)")
+            return False
+        if value in _RESERVED:
+            self.add(path, f"'{value}' is reserved (a function, constant or the Laplace/z variable)")
+            return False
+        return True
+
+    def quantity(self, path: Path, value, unit: str | None) -> float | None:
+        if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+            self.add(path, f"expected a number or a 'value unit' string, got {_kind(value)}")
+            return None
+        try:
+            return parse_quantity(value, unit)
+        except UnitError as exc:
+            self.add(path, str(exc))
+            return None
+
+    def unit(self, path: Path, value) -> str:
+        text = self.text(path, value)
+        if text and text != "1":
+            try:
+                parse_unit(text)
+            except UnitError as exc:
+                self.add(path, str(exc))
+                return ""
+        return text
+
+    def expression(self, path: Path, value, known: set[str] | None) -> Expression | None:
+        if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+            self.add(path, f"expected a math expression, got {_kind(value)}")
+            return None
+        try:
+            expr = parse_expression(value)
+        except ExpressionError as exc:
+            self.add(path, str(exc))
+            return None
+        if known is not None:
+            unknown = sorted(expr.symbols - known)
+            if unknown:
+                self.add(path, f"undefined symbol{'s' if len(unknown) > 1 else ''} {', '.join(map(repr, unknown))}")
+                return None
+        return expr
+
+    def expression_list(self, path: Path, value, known: set[str] | None, nested: int = 1) -> tuple | None:
+        if not isinstance(value, list) or not value:
+            self.add(path, f"expected a non-empty list, got {_kind(value)}")
+            return None
+        if nested > 1:
+            rows = [self.expression_list((*path, str(i)), row, known, nested - 1) for i, row in enumerate(value)]
+            return None if any(r is None for r in rows) else tuple(rows)
+        items = [self.expression((*path, str(i)), v, known) for i, v in enumerate(value)]
+        return None if any(i is None for i in items) else tuple(items)
+
+
+def _kind(value) -> str:
+    if value is None:
+        return "nothing (null)"
+    return {dict: "a mapping", list: "a list", str: "text", bool: "true/false", int: "a number",
+            float: "a number"}.get(type(value), type(value).__name__)
+
+
+# --------------------------------------------------------------------------------------------
+def build_spec(doc: YamlDocument, sha256: str) -> Spec:
+    """Validate the whole document; raise one :class:`SpecError` listing every problem."""
+    ck = Checker(doc)
+    raw = ck.mapping((), doc.data, TOP_KEYS)
+    parameters = _parameters(ck, raw.get("parameters", {}))
+    names = {p.name for p in parameters}
+    derived = _derived(ck, raw.get("derived", {}), names)
+    constants = names | {d.name for d in derived}
+    if ("model" in raw) == ("plant" in raw):
+        ck.add((), "give exactly one of 'model' (nonlinear) or 'plant' (linear)")
+    model = _model(ck, raw["model"], constants) if "model" in raw else None
+    plant = _plant(ck, raw["plant"], constants) if "plant" in raw else None
+    op = None
+    if model is not None:
+        op = _operating_point(ck, raw.get("operating_point"), model, constants)
+    elif "operating_point" in raw:
+        ck.add(("operating_point",), "an operating point needs a nonlinear 'model'")
+    blocks = _blocks(ck, raw.get("blocks", {}), constants)
+    cases = _cases(ck, raw.get("cases", {}), {p.name: p for p in parameters})
+    designs = design_rules.check_designs(ck, raw.get("designs", {}))
+    name = ck.text(("name",), raw.get("name"), default="")
+    if name and not _NAME.match(name):
+        ck.add(("name",), f"{name!r} is not a valid name (letters, digits, _)")
+    if ck.problems:
+        raise SpecError(ck.problems)
+    stem = re.sub(r"\W", "_", doc.file.rsplit("/", 1)[-1].rsplit(".", 1)[0]) or "spec"
+    return Spec(
+        name=name or stem,
+        file=doc.file,
+        sha256=sha256,
+        description=ck.text(("description",), raw.get("description")),
+        source=ck.text(("source",), raw.get("source")),
+        parameters=parameters,
+        derived=derived,
+        model=model,
+        plant=plant,
+        operating_point=op,
+        blocks=blocks,
+        cases=cases,
+        designs=designs,
+        lines=dict(doc.lines),
+    )
+
+
+def _parameters(ck: Checker, raw) -> tuple[Parameter, ...]:
+    out = []
+    for name, value in ck.mapping(("parameters",), raw).items():
+        path = ("parameters", name)
+        if not ck.name(path, name):
+            continue
+        unit, description = "", ""
+        if isinstance(value, dict):
+            entry = ck.mapping(path, value, {"value": "", "unit": "", "description": ""}, required=("value",))
+            unit = ck.unit((*path, "unit"), entry.get("unit"))
+            description = ck.text((*path, "description"), entry.get("description"))
+            value = entry.get("value")
+            path = (*path, "value")
+            if value is None:
+                continue
+        si = ck.quantity(path, value, unit or None)
+        if si is not None:
+            out.append(Parameter(name, si, unit, description))
+    return tuple(out)
+
+
+def _derived(ck: Checker, raw, names: set[str]) -> tuple[Derived, ...]:
+    out: list[Derived] = []
+    known = set(names)
+    for name, value in ck.mapping(("derived",), raw).items():
+        path = ("derived", name)
+        if not ck.name(path, name):
+            continue
+        if name in names:
+            ck.add(path, f"'{name}' is already a parameter")
+            continue
+        unit, description = "", ""
+        if isinstance(value, dict):
+            entry = ck.mapping(path, value, {"value": "", "unit": "", "description": ""}, required=("value",))
+            unit = ck.unit((*path, "unit"), entry.get("unit"))
+            description = ck.text((*path, "description"), entry.get("description"))
+            value, path = entry.get("value"), (*path, "value")
+        expr = ck.expression(path, value, known)  # earlier entries only: no cycles possible
+        if expr is not None:
+            out.append(Derived(name, expr, unit, description))
+        known.add(name)
+    return tuple(out)
+
+
+def _signals(ck: Checker, path: Path, raw, known: set[str], output: bool = False) -> tuple[Signal, ...]:
+    allowed = {"unit": "", "description": "", "min": "", "max": ""}
+    if output:
+        allowed["equation"] = ""
+    out = []
+    for name, value in ck.mapping(path, raw).items():
+        p = (*path, name)
+        if not ck.name(p, name):
+            continue
+        entry = ck.mapping(p, value if value is not None else {}, allowed)
+        bounds = {k: ck.expression((*p, k), entry[k], known) for k in ("min", "max") if k in entry}
+        out.append(Signal(
+            name, ck.unit((*p, "unit"), entry.get("unit")), ck.text((*p, "description"), entry.get("description")),
+            bounds.get("min"), bounds.get("max"),
+            ck.expression((*p, "equation"), entry["equation"], None) if "equation" in entry else None,
+        ))
+    if not out:
+        ck.add(path, "at least one entry is needed")
+    return tuple(out)
+
+
+def _model(ck: Checker, raw, constants: set[str]) -> NonlinearModel | None:
+    keys = {"states": "", "inputs": "", "outputs": "", "expressions": "", "dynamics": ""}
+    m = ck.mapping(("model",), raw, keys, required=("states", "inputs", "outputs", "dynamics"))
+    if not m:
+        return None
+    states = _signals(ck, ("model", "states"), m.get("states", {}), constants)
+    inputs = _signals(ck, ("model", "inputs"), m.get("inputs", {}), constants)
+    signal_names = [s.name for s in states + inputs]
+    clash = sorted({n for n in signal_names if signal_names.count(n) > 1} | (set(signal_names) & constants))
+    for n in clash:
+        ck.add(("model",), f"'{n}' is used for more than one parameter/state/input")
+    known = constants | set(signal_names)
+    expressions = []
+    for name, value in ck.mapping(("model", "expressions"), m.get("expressions", {}) or {}).items():
+        p = ("model", "expressions", name)
+        if ck.name(p, name):
+            if name in known:
+                ck.add(p, f"'{name}' is already defined")
+                continue
+            expr = ck.expression(p, value, known)
+            if expr is not None:
+                expressions.append((name, expr))
+            known.add(name)
+    outputs = _signals(ck, ("model", "outputs"), m.get("outputs", {}), constants, output=True)
+    fixed_outputs = []
+    for out in outputs:
+        eq = out.equation
+        if eq is None:
+            if out.name in {s.name for s in states}:
+                eq = parse_expression(out.name)
+            else:
+                ck.add(("model", "outputs", out.name), "needs an 'equation' (or name it like a state)")
+                continue
+        unknown = sorted(eq.symbols - known)
+        if unknown:
+            ck.add(("model", "outputs", out.name, "equation"), f"undefined symbol(s) {', '.join(map(repr, unknown))}")
+        fixed_outputs.append(Signal(out.name, out.unit, out.description, equation=eq))
+    dyn_raw = ck.mapping(("model", "dynamics"), m.get("dynamics", {}))
+    dynamics = []
+    for s in states:
+        if s.name not in dyn_raw:
+            ck.add(("model", "dynamics"), f"missing the derivative of state '{s.name}'")
+            continue
+        expr = ck.expression(("model", "dynamics", s.name), dyn_raw[s.name], known)
+        if expr is not None:
+            dynamics.append((s.name, expr))
+    for extra in sorted(set(dyn_raw) - {s.name for s in states}):
+        ck.add(("model", "dynamics", extra), f"'{extra}' is not a state (states: {', '.join(s.name for s in states)})")
+    return NonlinearModel(states, inputs, tuple(fixed_outputs), tuple(expressions), tuple(dynamics))
+
+
+def _plant(ck: Checker, raw, constants: set[str]) -> LinearPlant | None:
+    p = ck.mapping(("plant",), raw, {"transfer_function": "", "state_space": "", "input": "", "output": ""})
+    forms = [k for k in ("transfer_function", "state_space") if k in p]
+    if len(forms) != 1:
+        ck.add(("plant",), "give exactly one of 'transfer_function' or 'state_space'")
+        return None
+    path = ("plant", forms[0])
+    if forms[0] == "state_space":
+        ss = ck.mapping(path, p[forms[0]], {"A": "", "B": "", "C": "", "D": ""}, required=("A", "B", "C"))
+        entries = {k: ck.expression_list((*path, k), ss[k], constants, nested=2) for k in ss}
+        return None if any(v is None for v in entries.values()) or len(entries) < 3 else LinearPlant("ss", entries)
+    return _tf_entries(ck, path, p[forms[0]], constants, LinearPlant)
+
+
+def _tf_entries(ck: Checker, path: Path, raw, constants: set[str], make: Callable, **extra):
+    tf = ck.mapping(path, raw, {"num": "", "den": "", "zeros": "", "poles": "", "gain": "", **{k: "" for k in extra}})
+    if "num" in tf or "den" in tf:
+        if set(tf) & {"zeros", "poles", "gain"}:
+            ck.add(path, "give num/den or zeros/poles/gain, not both")
+            return None
+        entries = {k: ck.expression_list((*path, k), tf.get(k), constants) for k in ("num", "den")}
+        form = "tf"
+    else:
+        if "gain" not in tf:
+            ck.add(path, "give num and den, or zeros, poles and gain")
+            return None
+        entries = {k: _roots(ck, (*path, k), tf.get(k, []), constants) for k in ("zeros", "poles")}
+        entries["gain"] = (ck.expression((*path, "gain"), tf["gain"], constants),)
+        form = "zpk"
+    if any(v is None or None in v for v in entries.values()):
+        return None
+    return make(form, entries, **{k: ck.text((*path, k), tf.get(k)) for k in extra})
+
+
+def _roots(ck: Checker, path: Path, raw, constants: set[str]) -> tuple | None:
+    """Roots as expressions, or [re, im] pairs of expressions for complex ones."""
+    if not isinstance(raw, list):
+        ck.add(path, f"expected a list of roots, got {_kind(raw)}")
+        return None
+    out = []
+    for i, item in enumerate(raw):
+        if isinstance(item, list):
+            if len(item) != 2:
+                ck.add((*path, str(i)), "a complex root is [re, im]")
+                return None
+            pair = ck.expression_list((*path, str(i)), item, constants)
+            if pair is None:
+                return None
+            out.append(pair)
+        else:
+            e = ck.expression((*path, str(i)), item, constants)
+            if e is None:
+                return None
+            out.append(e)
+    return tuple(out)
+
+
+def _operating_point(ck: Checker, raw, model: NonlinearModel, constants: set[str]) -> OperatingPoint | None:
+    path = ("operating_point",)
+    if raw is None:
+        ck.add(path, "a nonlinear model needs an 'operating_point' (fix: ..., solve: [...])")
+        return None
+    op = ck.mapping(path, raw, {"fix": "", "solve": "", "guess": ""}, required=("solve",))
+    signals = set(model.state_names) | set(model.input_names)
+    fixed = []
+    for name, value in ck.mapping((*path, "fix"), op.get("fix", {}) or {}).items():
+        if name not in signals:
+            ck.add((*path, "fix", name), f"'{name}' is not a state or input")
+            continue
+        expr = ck.expression((*path, "fix", name), value, constants)
+        if expr is not None:
+            fixed.append((name, expr))
+    solve = op.get("solve", [])
+    if not isinstance(solve, list) or not all(isinstance(s, str) for s in solve):
+        ck.add((*path, "solve"), "expected a list of state/input names")
+        solve = []
+    for name in solve:
+        if name not in signals:
+            ck.add((*path, "solve"), f"'{name}' is not a state or input")
+    both = sorted(set(solve) & {n for n, _ in fixed})
+    if both:
+        ck.add((*path, "solve"), f"{', '.join(both)} both fixed and solved")
+    missing = sorted(signals - set(solve) - {n for n, _ in fixed})
+    if missing:
+        ck.add(path, f"neither fixed nor solved: {', '.join(missing)}")
+    guess = []
+    for name, value in ck.mapping((*path, "guess"), op.get("guess", {}) or {}).items():
+        if name not in solve:
+            ck.add((*path, "guess", name), f"'{name}' is not in 'solve'")
+            continue
+        v = ck.quantity((*path, "guess", name), value, None)
+        if v is not None:
+            guess.append((name, v))
+    return OperatingPoint(tuple(fixed), tuple(solve), tuple(guess))
+
+
+def _blocks(ck: Checker, raw, constants: set[str]) -> tuple[Block, ...]:
+    out = []
+    for name, value in ck.mapping(("blocks",), raw or {}).items():
+        path = ("blocks", name)
+        if not ck.name(path, name):
+            continue
+        block = _tf_entries(
+            ck, path, value, constants,
+            lambda form, entries, name=name, **kw: Block(name, form, entries, **kw),
+            description="", input_unit="", output_unit="",
+        )
+        if block is not None:
+            out.append(block)
+    return tuple(out)
+
+
+def _cases(ck: Checker, raw, parameters: dict[str, Parameter]) -> tuple[Case, ...]:
+    out = []
+    for name, value in ck.mapping(("cases",), raw or {}).items():
+        path = ("cases", name)
+        if not ck.name(path, name):
+            continue
+        values = []
+        for pname, pval in ck.mapping(path, value).items():
+            if pname not in parameters:
+                ck.add((*path, pname), f"'{pname}' is not a parameter")
+                continue
+            v = ck.quantity((*path, pname), pval, parameters[pname].unit or None)
+            if v is not None:
+                values.append((pname, v))
+        out.append(Case(name, tuple(values)))
+    return tuple(out)

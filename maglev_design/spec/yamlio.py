@@ -1,0 +1,102 @@
+"""Safe YAML reading that remembers where every key is.
+
+``read_yaml`` returns the plain data (``yaml.SafeLoader``: no Python tags, ever) and a map from
+key paths (``("parameters", "m")``) to 1-based line numbers, so every later error can name the
+file, the line and the key.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import yaml
+
+from maglev_design.errors import Problem, SpecError
+
+Path = tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class YamlDocument:
+    """The data of a YAML file and the line of each key path (see :func:`read_yaml`)."""
+
+    data: object
+    lines: dict[Path, int]
+    file: str
+
+    def line(self, path: Path) -> int | None:
+        """Line of ``path``, or of its nearest ancestor that has one."""
+        path = tuple(path)
+        while path:
+            if path in self.lines:
+                return self.lines[path]
+            path = path[:-1]
+        return self.lines.get((), None)
+
+    def problem(self, path: Path, message: str) -> Problem:
+        return Problem(self.file, self.line(path), ".".join(str(p) for p in path), message)
+
+
+def read_yaml(text: str, file: str) -> YamlDocument:
+    """Parse one YAML document safely and record the line of every mapping key.
+
+    Examples
+    --------
+    >>> doc = read_yaml("a: 1\\nb:\\n  c: 2\\n", "x.yaml")
+    >>> doc.data, doc.lines[("b", "c")]
+    ({'a': 1, 'b': {'c': 2}}, 3)
+    """
+    loader = yaml.SafeLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            raise SpecError.single(file, 1, "", "the file is empty; expected a YAML mapping")
+        problems: list[Problem] = []
+        lines: dict[Path, int] = {(): node.start_mark.line + 1}
+        _walk(node, (), lines, problems, file, [0])
+        if problems:
+            raise SpecError(problems)
+        data = loader.construct_document(node)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        line = None if mark is None else mark.line + 1
+        what = (exc.problem or exc.context or "invalid YAML").strip()
+        if "python/" in str(exc) or "could not determine a constructor" in str(exc):
+            what = f"tag not allowed (a spec is data, not code): {what}"
+        raise SpecError.single(file, line, "", f"not valid YAML: {what}") from None
+    except yaml.YAMLError as exc:
+        raise SpecError.single(file, None, "", f"not valid YAML: {exc}") from None
+    except RecursionError:
+        raise SpecError.single(file, None, "", "YAML nesting is too deep") from None
+    finally:
+        loader.dispose()
+    if not isinstance(data, dict):
+        raise SpecError.single(file, 1, "", f"expected a mapping at the top level, got {type(data).__name__}")
+    return YamlDocument(data, lines, file)
+
+
+_MAX_NODES = 50_000
+
+
+def _walk(node, path: Path, lines, problems: list[Problem], file: str, count: list[int]) -> None:
+    count[0] += 1
+    if count[0] > _MAX_NODES:
+        if count[0] == _MAX_NODES + 1:
+            problems.append(Problem(file, node.start_mark.line + 1, ".".join(path), f"document too large (more than {_MAX_NODES} nodes, aliases included)"))
+        return
+    if isinstance(node, yaml.MappingNode):
+        seen: set[str] = set()
+        for key_node, value_node in node.value:
+            key = str(key_node.value)
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                problems.append(Problem(file, key_node.start_mark.line + 1, ".".join(path), "YAML merge keys (<<) are not supported"))
+                continue
+            if key in seen:
+                problems.append(Problem(file, key_node.start_mark.line + 1, ".".join((*path, key)), "duplicate key"))
+            seen.add(key)
+            lines[(*path, key)] = key_node.start_mark.line + 1
+            _walk(value_node, (*path, key), lines, problems, file, count)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            lines[(*path, str(i))] = item.start_mark.line + 1
+            _walk(item, (*path, str(i)), lines, problems, file, count)
