@@ -39,4 +39,35 @@ operating_point:
   fix: {x1: x10, x2: 0}
   solve: [x3, u]
 
-designs: {}
+# Designs of ch. 3 (targets of ch. 3.2-3.4, annexes A-D). P and PI cannot stabilise this plant:
+#   maglev design specs/inteco_mls.yaml --set designs.p.kind=p     explains why (exit 1).
+designs:
+  pd:                                  # ch. 3.2.2, annex A
+    kind: pd
+    overshoot: 80 %
+    settling_time: 0.7 s
+    steady_state_error: 5 %            # rescales K so |Kpp| = 19
+    sample_time: {rule: wn_multiple, factor: 25}   # ws >= 25 wn -> T = 1 ms
+    discrete: [backward_euler]         # Ec. 3.6
+  pid:                                 # ch. 3.2.3, annex B
+    kind: pid
+    overshoot: 96.3 %
+    settling_time: 3 s
+    zero_split: 49 %
+    sample_time: {rule: wn_multiple, factor: 25}
+    discrete: [backward_euler, tustin] # Ec. 2.35 and 2.34
+  pid_z:                               # ch. 3.3, annex C
+    kind: pid
+    plane: z
+    overshoot: 96.3 %
+    settling_time: 3 s
+    zero_split: 49 %
+    sample_time: {rule: wn_multiple, factor: 25}
+  state_feedback:                      # ch. 3.4, annex D
+    kind: state_feedback
+    plane: z
+    overshoot: 80 %
+    settling_time: 0.3 s
+    extra_poles: {multiple: 10}        # third pole at -10 zeta wn
+    method: ackermann
+    sample_times: [1 ms, 2 ms, 5 ms]

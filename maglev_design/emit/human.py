@@ -43,9 +43,9 @@ def _matrix(name: str, rows: list[list[float]]) -> str:
 
 def render(doc: dict, *, symbolic: bool = False, console: Console | None = None) -> None:
     """Print the document's tables to stdout (or ``console``)."""
-    con = console or Console(file=sys.stdout, highlight=False, soft_wrap=True)
+    con = console or Console(file=sys.stdout, highlight=False, soft_wrap=True, markup=False)
     spec, units = doc["spec"], doc.get("units", {})
-    con.print(f"[bold]{spec['name']}[/bold]  ({spec['file']})")
+    con.print(f"{spec['name']}  ({spec['file']})", style="bold")
     if spec.get("description"):
         con.print(spec["description"])
     if doc.get("overrides"):
@@ -64,7 +64,7 @@ def render(doc: dict, *, symbolic: bool = False, console: Console | None = None)
     for note in doc.get("notes", []):
         con.print(f"note: {note}")
     for w in doc.get("warnings", []):
-        con.print(f"[yellow]warning:[/yellow] {w}")
+        con.print(f"warning: {w}", style="yellow")
 
 
 def _operating_point(con: Console, doc: dict, units: dict) -> None:
@@ -78,7 +78,7 @@ def _operating_point(con: Console, doc: dict, units: dict) -> None:
 
 
 def _linear_model(con: Console, lm: dict, symbolic: bool) -> None:
-    con.print("[bold]Linear model[/bold] (states " + ", ".join(lm["states"] or ["-"]) + "; input "
+    con.print("Linear model (states " + ", ".join(lm["states"] or ["-"]) + "; input "
               + ", ".join(lm["inputs"]) + "; output " + ", ".join(lm["outputs"]) + ")")
     if lm.get("A"):
         for k in "ABCD":
@@ -127,12 +127,12 @@ def _cases(con: Console, doc: dict, units: dict) -> None:
 
 def _design(con: Console, name: str, d: dict) -> None:
     if "error" in d:
-        con.print(f"[bold]Design {name}[/bold]: [red]cannot be met[/red]: {d['error']['reason']}")
+        con.print(f"Design {name}: cannot be met: {d['error']['reason']}", style="bold red")
         con.print()
         return
     plane = d.get("plane", "s")
     var = "z" if plane == "z" else "s"
-    con.print(f"[bold]Design {name}[/bold]  kind {d['kind']}, plane {plane}, {d.get('feedback', 'negative')} feedback")
+    con.print(f"Design {name}  kind {d['kind']}, plane {plane}, {d.get('feedback', 'negative')} feedback", style="bold")
     target = d.get("target")
     if target:
         parts = []

@@ -31,7 +31,7 @@ def roots_str(roots, digits: int = 5) -> str:
     for r in roots:
         re_, im = (r[0], r[1]) if isinstance(r, (list, tuple)) else (r.real, r.imag)
         if abs(im) > 1e-12 * max(1.0, abs(re_)):
-            if im < 0 and any(abs(s[0] - re_) < 1e-9 * max(1, abs(re_)) and abs(s[1] + im) < 1e-9 * max(1, abs(im)) for s in seen):
+            if any(abs(s[0] - re_) <= 1e-9 * max(1, abs(re_)) and abs(s[1] + im) <= 1e-9 * max(1, abs(im)) for s in seen):
                 continue
             seen.append((re_, im))
             parts.append(f"{num(re_, digits)} ± j{num(abs(im), digits)}")

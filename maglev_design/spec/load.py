@@ -89,6 +89,8 @@ def apply_overrides(doc: YamlDocument, overrides: Sequence[str]) -> None:
                 node = node[int(key)]
             elif isinstance(node, dict) and key in node:
                 node = node[key]
+            elif isinstance(node, dict) and keys[0] == "designs" and i == 1:
+                node = node.setdefault(key, {})  # --set designs.p.kind=p adds a design
             else:
                 raise UsageError(f"--set {name}: {'.'.join(keys[: i + 1])} does not exist in {doc.file}")
         last = keys[-1]

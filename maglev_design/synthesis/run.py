@@ -1,9 +1,220 @@
-"""Dispatch a design of the spec to its synthesis method (filled as methods land)."""
+"""Dispatch one design of the spec to its synthesis method.
+
+This is the only place that knows both the spec's option names (``spec/designs.py``) and the
+signatures of the synthesis functions; each function stays pure and keyword-driven.
+"""
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Sequence
+
 from maglev_design.errors import DesignError
+from maglev_design.lti import TransferFunction, complex_json
+from maglev_design.spec.schema import DesignSpec
+from maglev_design.synthesis.result import ClosedLoop, DesignResult, Table, Target
+
+ROOT_LOCUS = ("p", "pi", "pd", "pid")
 
 
-def run_design(ds, nominal, cases):
-    raise DesignError(f"design kind '{ds.kind}' is not available yet", design=ds.name)
+def run_design(ds: DesignSpec, nominal, cases: Sequence = ()) -> DesignResult:
+    """Compute the design ``ds`` on the nominal plant; repeat its closed loop for every case."""
+    if ds.kind in ROOT_LOCUS:
+        result = _root_locus(ds, nominal.linear.tf)
+        return _with_cases(result, cases, ds)
+    if ds.kind == "state_feedback":
+        return _state_feedback(ds, nominal.linear, cases)
+    raise DesignError(f"design kind '{ds.kind}' has no synthesis method", design=ds.name)
+
+
+# -- targets and sample times ---------------------------------------------------------------------
+def target_of(ds: DesignSpec, required: bool = True) -> Target | None:
+    """The s-plane target from the design's ``overshoot``/``settling_time``/``zeta``/``wn``/``poles``."""
+    from maglev_design.synthesis.targets import design_target
+
+    o = ds.options
+    keys = ("overshoot", "settling_time", "zeta", "wn", "poles", "rise_time")
+    given = {k: o[k] for k in keys if k in o}
+    if not given:
+        if required:
+            raise DesignError(f"design '{ds.name}' ({ds.kind}) needs a target: overshoot + settling_time, "
+                              "zeta + wn, or poles", design=ds.name)
+        return None
+    return design_target(**given, settling_constant=o.get("settling_constant", 4.6))
+
+
+def sample_time(ds: DesignSpec, source, *, required: bool):
+    """``(T, SampleTime | None)`` from a fixed ``sample_time`` or its rule applied to ``source``."""
+    from maglev_design.synthesis.sampling import sample_time_from_rule
+
+    value = ds.options.get("sample_time")
+    if value is None:
+        if required:
+            raise DesignError(f"design '{ds.name}' needs a sample_time (fixed, or {{rule: wn_multiple}})",
+                              design=ds.name)
+        return None, None
+    if isinstance(value, dict):
+        rule = {"wn_multiple": "wn_multiple", "bandwidth_multiple": "bandwidth"}[value["rule"]]
+        st = sample_time_from_rule(source, rule=rule, factor=value["factor"], digits=value["digits"])
+        return st.T, st
+    return float(value), None
+
+
+# -- root locus -------------------------------------------------------------------------------------
+def _root_locus(ds: DesignSpec, plant: TransferFunction) -> DesignResult:
+    from maglev_design.synthesis import rootlocus
+
+    o = ds.options
+    if ds.plane == "z":
+        return _root_locus_z(ds, plant)
+    if ds.kind == "p":
+        result = rootlocus.design_p(plant, target_of(ds, required=False))
+    elif ds.kind == "pi":
+        result = rootlocus.design_pi(plant, target_of(ds, required=False), zero=o.get("zero"))
+    elif ds.kind == "pd":
+        result = rootlocus.design_pd(plant, target_of(ds), steady_state_error=o.get("steady_state_error"))
+    else:
+        result = rootlocus.design_pid(plant, target_of(ds), split=o.get("zero_split", 0.49), zero=o.get("zero"))
+    return _discretized(ds, result)
+
+
+def _root_locus_z(ds: DesignSpec, plant: TransferFunction) -> DesignResult:
+    from maglev_design.discretize import discretize
+    from maglev_design.synthesis import rootlocus
+    from maglev_design.synthesis.targets import to_z
+
+    if ds.kind != "pid":
+        raise DesignError(f"the z-plane design is implemented for kind 'pid' (ESPE ch. 3.3), not '{ds.kind}'",
+                          design=ds.name)
+    if ds.options.get("zero") is not None:
+        raise DesignError("'zero' is supported for the s-plane pid only", design=ds.name)
+    target = target_of(ds)
+    T, st = sample_time(ds, target.poles, required=True)
+    plant_z = discretize(plant, T, "zoh")
+    result = rootlocus.design_pid_z(plant_z, to_z(target, T), split=ds.options.get("zero_split", 0.49))
+    result = dataclasses.replace(result, kind=ds.kind)  # the contract: kind "pid", plane "z"
+    notes = (f"plant discretised with ZOH at T = {T:g} s: G(z) zeros {_roots(plant_z.zeros())}, "
+             f"poles {_roots(plant_z.poles())}, gain {plant_z.monic().leading_gain:.5g}",)
+    extra = {"plant_z": plant_z.to_json()}
+    if st is not None:
+        extra["sample_time"] = st.to_json()
+        notes += (st.rule,)
+    return dataclasses.replace(result, notes=result.notes + notes, extra={**result.extra, **extra})
+
+
+def _discretized(ds: DesignSpec, result: DesignResult) -> DesignResult:
+    from maglev_design.discretize import discretize_design
+
+    methods = ds.options.get("discrete", ())
+    if not methods and "sample_time" not in ds.options:
+        return result
+    source = result.closed_loop.poles if result.closed_loop is not None else ()
+    T, st = sample_time(ds, source, required=bool(methods))
+    notes, extra = result.notes, dict(result.extra)
+    if st is not None:
+        notes += (st.rule,)
+        extra["sample_time"] = st.to_json()
+    elif T is not None:
+        extra["sample_time"] = {"T": T, "rule": "fixed in the spec"}
+    result = dataclasses.replace(result, notes=notes, extra=extra)
+    for m in methods:
+        result = discretize_design(result, T, [m["method"]], prewarp=m.get("prewarp"))
+    return result
+
+
+def _roots(roots) -> str:
+    from maglev_design.emit.text import roots_str
+
+    return roots_str(complex_json(roots))
+
+
+def _with_cases(result: DesignResult, cases: Sequence, ds: DesignSpec) -> DesignResult:
+    """Close the same controller around each parameter case's plant (the contract's ``cases``)."""
+    if not cases or result.controller is None:
+        return result
+    from maglev_design.analysis import is_stable, step_figures
+
+    out = []
+    for case in cases:
+        G = case.point.linear.tf
+        C = result.controller
+        if C.dt is not None:
+            from maglev_design.discretize import discretize
+
+            G = discretize(G, C.dt, "zoh")
+        loop = C * G
+        sign = result.feedback_sign
+        # characteristic polynomial den_C·den_G - sign·num_C·num_G (sign -1: negative feedback)
+        import numpy as np
+
+        char = np.polyadd(np.polymul(C.den, G.den), -sign * np.polymul(C.num, G.num))
+        poles = tuple(complex(p) for p in np.roots(char))
+        stable = is_stable(poles, C.dt)
+        closed = TransferFunction(loop.num, char, C.dt)
+        step = step_figures(closed.to_control(), ds.options.get("settling_band", 0.02)) if stable else None
+        cl = ClosedLoop(poles, stable, step)
+        out.append({"name": case.name, "parameters": case.overrides, "closed_loop": cl.to_json()})
+    return dataclasses.replace(result, extra={**result.extra, "cases": out})
+
+
+# -- state feedback -----------------------------------------------------------------------------------
+def _state_feedback(ds: DesignSpec, linear, cases: Sequence) -> DesignResult:
+    from maglev_design.synthesis.statefeedback import design_state_feedback
+
+    if linear.ss is None:
+        raise DesignError("state feedback needs a state-space plant (a nonlinear model or plant.state_space)",
+                          design=ds.name)
+    o = ds.options
+    target = target_of(ds)
+    dts: tuple = o.get("sample_times") or ((o["sample_time"],) if "sample_time" in o else ())
+    if any(isinstance(T, dict) for T in dts):
+        from maglev_design.synthesis.sampling import sample_time_from_rule
+
+        rule = dts[0]
+        st = sample_time_from_rule(target.poles, rule={"wn_multiple": "wn_multiple"}.get(rule["rule"], "bandwidth"),
+                                   factor=rule["factor"], digits=rule["digits"])
+        dts = (st.T,)
+    if ds.plane == "z" and not dts:
+        raise DesignError("a z-plane state-feedback design needs sample_time or sample_times", design=ds.name)
+    if ds.plane == "s" and dts:
+        raise DesignError("sample times are given but plane is 's'; set plane: z for a discrete design",
+                          design=ds.name)
+    kwargs = dict(method=o.get("method", "ackermann"), integral=o.get("integral", False),
+                  state_names=linear.states, design=ds.name)
+    extra = o.get("extra_poles")
+    if extra is not None:
+        if "multiple" in extra:
+            kwargs["third_pole_multiple"] = extra["multiple"]
+        else:
+            kwargs["extra_poles"] = extra["poles"]
+    ip = o.get("integral_pole")
+    if ip is not None:
+        zeta, wn = target.zeta, target.wn
+        kwargs["integral_pole"] = (-ip["multiple"] * zeta * wn) if "multiple" in ip else ip["poles"][0]
+    obs = o.get("observer")
+    if obs is not None:
+        kwargs["observer"] = obs["form"]
+        if "multiple" in obs:
+            kwargs["observer_multiple"] = obs["multiple"]
+        else:
+            kwargs["observer_poles"] = obs["poles"]
+    plant = linear.ss
+    results = [design_state_feedback(plant, target.poles, dt=T, **kwargs) for T in (dts or (None,))]
+    main = results[0]
+    main = dataclasses.replace(main, target=target)
+    if len(results) > 1:
+        rows = tuple(
+            (f"{r.state_feedback['dt'] * 1e3:g} ms", ", ".join(f"{k:.5g}" for k in _row(r.state_feedback["K"])),
+             f"{r.state_feedback['Nbar']:.5g}", "stable" if r.closed_loop and r.closed_loop.stable else "UNSTABLE")
+            for r in results
+        )
+        sweep = [{"dt": r.state_feedback["dt"], "state_feedback": dict(r.state_feedback),
+                  "closed_loop": r.closed_loop.to_json() if r.closed_loop else None} for r in results]
+        table = Table("Gains per sample time", ("T", "K", "Nbar", "closed loop"), rows)
+        main = dataclasses.replace(main, tables=main.tables + (table,),
+                                   extra={**main.extra, "per_sample_time": sweep})
+    return main
+
+
+def _row(K) -> list[float]:
+    return list(K[0]) if K and isinstance(K[0], (list, tuple)) else list(K)
