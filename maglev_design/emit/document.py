@@ -43,9 +43,27 @@ def linear_model_json(lin: LinearModel, symbolic: dict[str, str] | None = None) 
     return out
 
 
+def jsonable(value):
+    """Plain JSON types for a value of the core (results with ``to_json``, complex, tuples)."""
+    if hasattr(value, "to_json"):
+        return value.to_json()
+    if isinstance(value, complex):
+        return [value.real, value.imag]
+    if isinstance(value, dict):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if hasattr(value, "tolist"):  # numpy arrays and scalars
+        return jsonable(value.tolist())
+    return value
+
+
 def design_json(result) -> dict:
     if isinstance(result, DesignError):
-        return {"error": {"reason": result.reason, **({"details": result.details} if result.details else {})}}
+        error = {"reason": result.reason}
+        if result.details:
+            error["details"] = jsonable(result.details)
+        return {"error": error}
     return result.to_json()
 
 
@@ -63,9 +81,7 @@ def build_document(run: DesignRun, overrides: tuple[str, ...] = ()) -> dict:
     if nominal.equilibrium is not None:
         notes += list(nominal.equilibrium.notes)
     for name, d in run.designs.items():
-        if isinstance(d, DesignError):
-            warnings.append(f"design '{name}': {d.reason}")
-        else:
+        if not isinstance(d, DesignError):  # impossible designs are under "error", not repeated here
             warnings += [f"design '{name}': {w}" for w in d.warnings]
     doc = {
         "schema_version": SCHEMA_VERSION,

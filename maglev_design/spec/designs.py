@@ -72,7 +72,7 @@ def check_designs(ck: Checker, raw) -> tuple[DesignSpec, ...]:
     out = []
     for name, value in ck.mapping(("designs",), raw or {}).items():
         path = ("designs", name)
-        if not ck.name(path, name):
+        if not ck.name(path, name, symbol=False):
             continue
         if not isinstance(value, dict):
             ck.add(path, "expected a mapping with at least 'kind'")

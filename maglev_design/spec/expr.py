@@ -78,7 +78,7 @@ def _convert(node: ast.AST, depth: int = 0) -> tuple:
     if isinstance(node, ast.Constant):
         value = node.value
         if type(value) is int or type(value) is float:
-            if not math.isfinite(value):
+            if type(value) is float and not math.isfinite(value):
                 raise _fail("number is too large (not finite)", node)
             return ("num", value)
         kinds = {str: "strings", bytes: "bytes", complex: "complex numbers", bool: "booleans"}
@@ -193,7 +193,7 @@ def parse_expression(text: str | int | float) -> Expression:
         raise ExpressionError(f"expected a math expression, got a boolean ({text})")
     if isinstance(text, numbers.Real) and not isinstance(text, str):
         value = int(text) if isinstance(text, numbers.Integral) else float(text)
-        if not math.isfinite(value):
+        if isinstance(value, float) and not math.isfinite(value):
             raise ExpressionError(f"number {text!r} is not finite")
         return Expression(repr(value), frozenset(), ("num", value))
     if not isinstance(text, str):

@@ -175,11 +175,7 @@ def _factor(text: str, whole: str) -> Unit:
     sym, power, sup = match.groups()
     unit = _symbol(sym)
     if power is not None or sup is not None:
-        try:
-            n = int(power if power is not None else sup.translate(_SUPERSCRIPTS))
-        except ValueError:
-            raise UnitError(f"bad power '{sup}' in '{text}'") from None
-        unit = unit**n
+        unit = unit ** int(power if power is not None else sup.translate(_SUPERSCRIPTS))
     return unit
 
 
@@ -236,6 +232,8 @@ def parse_quantity(value: object, unit: str | None = None) -> float:
     if match is None:
         raise UnitError(f"expected 'number [unit]', got {value!r}")
     number_text, unit_text = match.group(1), match.group(2)
+    if re.match(r",\d", unit_text):
+        raise UnitError(f"{value!r}: decimal comma; write a point (e.g. '1.5 mm')")
     number = float(number_text)
     if unit_text == "dB":
         if want is not None and want.dims != DIMENSIONLESS:

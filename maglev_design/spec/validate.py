@@ -81,11 +81,12 @@ class Checker:
             return default
         return str(value)
 
-    def name(self, path: Path, value) -> bool:
+    def name(self, path: Path, value, symbol: bool = True) -> bool:
+        """A valid identifier; ``symbol``: also one that may appear in expressions."""
         if not isinstance(value, str) or not _NAME.match(value):
             self.add(path, f"{value!r} is not a valid name (letters, digits, _; not starting with a digit)")
             return False
-        if value in _RESERVED:
+        if symbol and value in _RESERVED:
             self.add(path, f"'{value}' is reserved (a function, constant or the Laplace/z variable)")
             return False
         return True
