@@ -251,10 +251,13 @@ def parse_quantity(value: object, unit: str | None = None) -> float:
                 f"expected {_described(want.dims)} ({unit or '1'}), "
                 f"got {value!r} ({_described(got.dims)})"
             )
-        if got.exact is not None and len(number_text) < 40 and 1e-300 < abs(number) < 1e300:
-            result = float(Fraction(number_text) * got.exact)  # correctly rounded
-        else:
-            result = number * got.scale
+        try:
+            if got.exact is not None and len(number_text) < 40 and 1e-300 < abs(number) < 1e300:
+                result = float(Fraction(number_text) * got.exact)  # correctly rounded
+            else:
+                result = number * got.scale
+        except OverflowError:
+            result = math.inf
         if want is not None and want.angular and got.cyclic and not got.angular:
             result *= 2 * math.pi
         elif want is not None and want.cyclic and not want.angular and got.angular:
