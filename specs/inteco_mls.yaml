@@ -71,3 +71,19 @@ designs:
     extra_poles: {multiple: 10}        # third pole at -10 zeta wn
     method: ackermann
     sample_times: [1 ms, 2 ms, 5 ms]
+  state_feedback_integral:             # beyond the thesis: ch. 4 ends with ~21 % error and
+    kind: state_feedback               # recommends integral action
+    plane: z
+    overshoot: 80 %
+    settling_time: 0.3 s
+    extra_poles: {multiple: 10}
+    integral: true                     # integrator pole by the same -10 zeta wn rule
+    sample_time: 1 ms
+  state_feedback_observer:             # full-order observer for the unmeasured x2, x3
+    kind: state_feedback
+    plane: z
+    overshoot: 80 %
+    settling_time: 0.3 s
+    extra_poles: {multiple: 10}
+    observer: {multiple: 5, form: predictor}
+    sample_time: 1 ms
