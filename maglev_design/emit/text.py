@@ -105,6 +105,8 @@ def zpk_str(zeros, poles, gain: float, var: str = "s", digits: int = 4) -> str:
 def tf_str(num_c, den_c, var: str = "s", digits: int = 5) -> str:
     """``(num) / (den)`` expanded."""
     top, bottom = poly_str(num_c, var, digits), poly_str(den_c, var, digits)
-    if len(num_c) > 1 and len([c for c in num_c if c]) > 1:
+    if bottom == "1":
+        return top
+    if len([c for c in num_c if c]) > 1:
         top = f"({top})"
-    return top if bottom == "1" else f"{top} / ({bottom})"
+    return f"{top} / {bottom}" if " " not in bottom else f"{top} / ({bottom})"
