@@ -118,7 +118,10 @@ def _discretized(ds: DesignSpec, result: DesignResult) -> DesignResult:
         extra["sample_time"] = {"T": T, "rule": "fixed in the spec"}
     result = dataclasses.replace(result, notes=notes, extra=extra)
     for m in methods:
-        result = discretize_design(result, T, [m["method"]], prewarp=m.get("prewarp"))
+        try:
+            result = discretize_design(result, T, [m["method"]], prewarp=m.get("prewarp"))
+        except DesignError as exc:  # one impossible method (ZOH of a PD) does not sink the design
+            result = dataclasses.replace(result, warnings=result.warnings + (f"{m['method']}: {exc.reason}",))
     return result
 
 
