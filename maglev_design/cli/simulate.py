@@ -1,0 +1,194 @@
+"""``maglev simulate SPEC``: each design on the nonlinear model, compared with its linear prediction."""
+
+from __future__ import annotations
+
+import json as jsonlib
+import math
+from pathlib import Path
+
+from maglev_design.cli.console import IMPOSSIBLE, OK, err, out, run_command
+
+
+def load_run(spec_path: Path, overrides: tuple[str, ...], designs: tuple[str, ...] = ()):
+    """Load and validate the spec, design ``designs`` (all when empty); unknown names are usage errors."""
+    from maglev_design.errors import UsageError
+    from maglev_design.pipeline import run
+    from maglev_design.spec.load import load_spec
+
+    spec = load_spec(spec_path, overrides)
+    names = [d.name for d in spec.designs]
+    for n in designs:
+        if n not in names:
+            raise UsageError(
+                f"--design {n}: no such design in {spec_path} (designs: {', '.join(names) or 'none'})"
+            )
+    return run(spec, designs)
+
+
+def parse_time(value: str | None, option: str) -> float | None:
+    """``"2s"``, ``"500 ms"`` or ``"2"`` as seconds (None stays None)."""
+    if value is None:
+        return None
+    from maglev_design.errors import UnitError, UsageError
+    from maglev_design.spec.units import parse_quantity
+
+    text = value.strip()
+    if text and text[-1].isalpha() and " " not in text:
+        i = len(text)
+        while i and (text[i - 1].isalpha() or text[i - 1] == "µ"):
+            i -= 1
+        text = f"{text[:i]} {text[i:]}"
+    try:
+        seconds = parse_quantity(text, "s")
+    except UnitError as exc:
+        raise UsageError(f"{option} {value}: {exc}") from None
+    if not math.isfinite(seconds) or seconds < 0:
+        raise UsageError(f"{option} {value}: must be a non-negative time")
+    return seconds
+
+
+def _pct(x: float | None) -> str:
+    if x is None or not math.isfinite(x):
+        return "-"
+    return "0 %" if abs(x) < 1e-9 else f"{100 * x:.4g} %"
+
+
+def _sec(x: float | None) -> str:
+    return "not settled" if x is None else f"{x:.4g} s"
+
+
+def render(sim, con) -> None:
+    """The tables of one simulation (rich console)."""
+    from rich.table import Table
+
+    con.print(
+        f"Simulation of {sim.design}: {sim.law.label}; reference {sim.reference.text}; "
+        f"{sim.t_end:.4g} s",
+        style="bold",
+    )
+    t = Table(title_justify="left", header_style="bold")
+    for c in (
+        "run",
+        "model",
+        "overshoot",
+        "settling",
+        "steady-state error",
+        f"peak {sim.input_name}",
+        "limit hits",
+        "saturated",
+        "valid range",
+        "verdict",
+    ):
+        t.add_column(c)
+    df = sim.design_figures
+    if df is not None:
+        t.add_row(
+            "design",
+            "linear (design)",
+            _pct(df.overshoot),
+            _sec(df.settling_time),
+            _pct(1 - df.steady_state),
+            "",
+            "",
+            "",
+            "",
+            "",
+        )
+    for name, s, ls in zip(sim.labels, sim.summary, sim.linear_summary, strict=True):
+        for label, r in (("linear", ls), ("nonlinear", s)):
+            f, c = r.figures, r.checks
+            verdict = ("ok" if r.ok else "FAILS") if label == "nonlinear" else ""
+            t.add_row(
+                name,
+                label,
+                _pct(f.overshoot if f else None),
+                _sec(f.settling_time) if f else "-",
+                _pct(f.steady_state_error if f else None),
+                f"{c.peak_input:.4g}",
+                str(c.limit_hits) if label == "nonlinear" else "-",
+                _pct(c.saturated_fraction) if label == "nonlinear" else "-",
+                (c.left_valid_range and f"LEFT at {c.left_at:.4g} s: {c.left_valid_range}")
+                or "inside",
+                verdict,
+            )
+    con.print(t)
+    for note in sim.notes:
+        con.print(f"note: {note}")
+    con.print()
+
+
+def main(
+    spec_path: Path,
+    overrides: tuple[str, ...],
+    *,
+    design: tuple[str, ...],
+    t_end: str | None,
+    ref: str | None,
+    csv: Path | None,
+    implementation: str | None,
+    delay: str | None,
+    cases: bool,
+    json: bool,
+) -> int:
+    def body() -> int:
+        import sys
+
+        from rich.console import Console
+
+        from maglev_design.errors import DesignError, UsageError
+        from maglev_design.sim.closed_loop import simulate_design, trajectory_csv
+        from maglev_design.sim.plant import NonlinearPlant
+
+        run = load_run(spec_path, overrides, design)
+        names = list(design) or list(run.designs)
+        if not names:
+            raise UsageError(f"{spec_path} has no designs to simulate")
+        if csv is not None and len(names) != 1:
+            raise UsageError("--csv writes one design's trajectories: add --design NAME")
+        plant = NonlinearPlant(run.spec)
+        te, dl = parse_time(t_end, "--t-end"), parse_time(delay, "--delay") or 0.0
+        con = Console(
+            file=sys.stdout,
+            highlight=False,
+            soft_wrap=True,
+            markup=False,
+            width=None if sys.stdout.isatty() else 200,
+        )
+        docs, failed = {}, []
+        for name in names:
+            res = run.designs[name]
+            if isinstance(res, DesignError):
+                err(f"design '{name}' cannot be met, not simulated: {res.reason}")
+                failed.append(name)
+                continue
+            err(f"simulating {name} ...")
+            sim = simulate_design(
+                run,
+                name,
+                reference=ref,
+                t_end=te,
+                implementation=implementation,
+                delay=dl,
+                cases=cases,
+                plant=plant,
+            )
+            docs[name] = sim.to_json()
+            if not json:
+                render(sim, con)
+            if not sim.ok:
+                failed.append(name)
+                s = sim.summary[0]
+                why = s.checks.left_valid_range or (
+                    "input on its limits"
+                    if s.checks.saturated_fraction >= 0.1
+                    else "not settled / error growing"
+                )
+                err(f"design '{name}' fails on the nonlinear model: {why}")
+            if csv is not None:
+                csv.write_text(trajectory_csv(sim))
+                err(f"wrote {csv}")
+        if json:
+            out(jsonlib.dumps({"spec": run.spec.name, "simulations": docs}, indent=2))
+        return IMPOSSIBLE if failed else OK
+
+    return run_command(body)

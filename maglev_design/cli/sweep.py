@@ -1,0 +1,151 @@
+"""``maglev sweep SPEC --design NAME --over M=1kg..30kg:50``: a design over a parameter grid."""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+from maglev_design.cli.console import IMPOSSIBLE, OK, err, run_command
+
+
+def _f(x: float, fmt: str = ".4g", unit: str = "") -> str:
+    if x is None or not math.isfinite(x):
+        return "inf" if x == math.inf else "-"
+    return f"{x:{fmt}}{unit}"
+
+
+def render(res, count: int, con) -> None:
+    from rich.table import Table
+
+    n_ok = int(res.stable.sum())
+    con.print(
+        f"Sweep of {res.design}: {res.size} points over "
+        + " × ".join(
+            f"{a.name} {a.values.min():.4g}..{a.values.max():.4g} ({a.values.size})"
+            for a in res.axes
+        )
+        + f"; stable at {n_ok} of {res.size}",
+        style="bold",
+    )
+    if int((~res.valid).sum()):
+        con.print(f"no equilibrium inside the bounds at {int((~res.valid).sum())} points")
+    t = Table(
+        title=f"Worst {min(count, res.size)} points", title_justify="left", header_style="bold"
+    )
+    for c in (
+        *[a.name for a in res.axes],
+        "stable",
+        "dominant pole",
+        "min ζ",
+        "PM",
+        "GM up",
+        "GM down",
+        "overshoot",
+        "settling",
+    ):
+        t.add_column(c)
+    for i in res.worst(count):
+        d = res.dominant[i]
+        t.add_row(
+            *[_f(res.points[a.name][i]) for a in res.axes],
+            "yes" if res.stable[i] else ("NO" if res.valid[i] else "no equilibrium"),
+            f"{d.real:.4g} ± j{abs(d.imag):.4g}" if abs(d.imag) > 0 else f"{d.real:.4g}",
+            _f(res.damping[i]),
+            _f(res.phase_margin[i], ".3g", "°"),
+            _f(res.gain_margin_up[i], ".3g", " dB"),
+            _f(res.gain_margin_down[i], ".3g", " dB"),
+            _f(100 * res.overshoot[i], ".4g", " %"),
+            _f(res.settling_time[i], ".4g", " s"),
+        )
+    con.print(t)
+
+
+def main(
+    spec_path: Path,
+    overrides: tuple[str, ...],
+    *,
+    design: str,
+    over: tuple[str, ...],
+    csv: Path | None,
+    plot_file: Path | None,
+    jobs: int,
+    worst: int,
+) -> int:
+    def body() -> int:
+        import time
+
+        from rich.console import Console
+        from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+        from maglev_design.cli.simulate import load_run
+        from maglev_design.errors import UsageError
+        from maglev_design.sim.sweep import parse_axis, run_sweep, sweep_csv
+
+        if not over:
+            raise UsageError("--over NAME=LOW..HIGH:N is required (e.g. --over M=1kg..30kg:50)")
+        dr = load_run(spec_path, overrides, (design,))
+        axes = [parse_axis(o, dr.spec) for o in over]
+        if len({a.name for a in axes}) != len(axes):
+            raise UsageError("--over: each parameter can be swept once")
+        total = 1
+        for a in axes:
+            total *= a.values.size
+        econ = Console(file=sys.stderr)
+        t0 = time.perf_counter()
+        with Progress(
+            TextColumn("sweep {task.description}"),
+            BarColumn(),
+            TextColumn("{task.completed}/{task.total}"),
+            TimeRemainingColumn(),
+            console=econ,
+            transient=True,
+            disable=not econ.is_terminal,
+        ) as prog:
+            task = prog.add_task(design, total=total)
+            res = run_sweep(
+                dr,
+                design,
+                axes,
+                jobs=jobs,
+                spec_path=str(spec_path),
+                overrides=overrides,
+                progress=lambda done, _tot: prog.update(task, completed=done),
+            )
+        el = time.perf_counter() - t0
+        err(
+            f"{res.size} points in {el:.2f} s ({res.size / el:.0f} points/s, {jobs} job{'s' if jobs > 1 else ''})"
+        )
+        con = Console(
+            file=sys.stdout,
+            highlight=False,
+            soft_wrap=True,
+            markup=False,
+            width=None if sys.stdout.isatty() else 200,
+        )
+        render(res, worst, con)
+        if csv is not None:
+            csv.write_text(sweep_csv(res))
+            err(f"wrote {csv}")
+        if plot_file is not None:
+            from maglev_design.emit.plots import save, sweep_heatmap
+
+            save(sweep_heatmap(res, fmt=_fmt(plot_file)), plot_file)
+            err(f"wrote {plot_file}")
+        bad = int((~res.stable).sum())
+        if bad:
+            err(
+                f"design '{design}' is unstable (or has no equilibrium) at {bad} of {res.size} points"
+            )
+        return IMPOSSIBLE if bad else OK
+
+    return run_command(body)
+
+
+def _fmt(path: Path) -> str:
+    from maglev_design.errors import UsageError
+
+    ext = path.suffix.lower().lstrip(".")
+    if ext not in ("png", "svg"):
+        raise UsageError(f"{path}: the image format is chosen by the extension: .png or .svg")
+    return ext

@@ -1,0 +1,616 @@
+"""Robustness sweep: one design's fixed controller over a grid of parameter values, vectorised.
+
+At every grid point the plant is linearised at its own equilibrium (solved symbolically once, the
+roots lambdified), the design's law (:mod:`maglev_design.sim.law`) is closed around it and the
+loop is evaluated with batched numpy: ``numpy.linalg.eigvals`` of the stacked closed-loop
+matrices (stability, dominant pole, damping), the loop frequency response on a common grid
+(gain and phase margins) and a batched step response (overshoot, settling time, final value).
+No python-control object is built per point.
+
+Pure: returns arrays; printing, CSV and plots belong to the CLI.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from maglev_design.errors import ModelError, UsageError
+from maglev_design.sim.law import Law, LinearLoop, linear_loop, series, zoh
+from maglev_design.sim.plant import NonlinearPlant
+
+_AXIS = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*=\s*(.+?)\s*\.\.\s*(.+?)\s*(?::\s*(\d+))?\s*$")
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One grid axis: a parameter name and its values (SI)."""
+
+    name: str
+    values: np.ndarray
+    unit: str = ""
+
+
+def parse_axis(text: str, spec) -> Axis:
+    """``"M=1kg..30kg:50"`` (``:N`` points, default 11, linear spacing) for a parameter of ``spec``.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as NS
+    >>> spec = NS(parameters=[NS(name="M", unit="kg")])
+    >>> a = parse_axis("M=1kg..30kg:3", spec)
+    >>> a.name, a.values.tolist()
+    ('M', [1.0, 15.5, 30.0])
+    """
+    from maglev_design.errors import UnitError
+    from maglev_design.spec.units import parse_quantity
+
+    m = _AXIS.match(text)
+    if not m:
+        raise UsageError(f"--over {text}: expected NAME=LOW..HIGH[:N], e.g. M=1kg..30kg:50")
+    name, lo, hi, count = m.group(1), m.group(2), m.group(3), int(m.group(4) or 11)
+    params = {p.name: p for p in spec.parameters}
+    if name not in params:
+        raise UsageError(
+            f"--over {text}: '{name}' is not a parameter (parameters: {', '.join(params)})"
+        )
+    unit = params[name].unit or None
+
+    def q(v: str) -> float:
+        v = re.sub(r"^([+-]?[\d.]+(?:[eE][+-]?\d+)?)([A-Za-zµ%°])", r"\1 \2", v.strip())
+        try:
+            return parse_quantity(v, unit if unit not in ("1", "") else None)
+        except UnitError as exc:
+            raise UsageError(f"--over {text}: {exc}") from None
+
+    if count < 1 or count > 100_000:
+        raise UsageError(f"--over {text}: N must be between 1 and 100000")
+    return Axis(
+        name,
+        np.linspace(q(lo), q(hi), count) if count > 1 else np.array([q(lo)]),
+        params[name].unit,
+    )
+
+
+# -- batched linearisation --------------------------------------------------------------------------
+class GridLinearizer:
+    """Equilibrium and Jacobians of a spec's model at many parameter points at once.
+
+    The equilibrium unknowns (``operating_point.solve``) are found by a batched Gauss-Newton
+    iteration on ``f(x, u) = 0`` with the lambdified Jacobians, started at the nominal equilibrium
+    (so every point continues the nominal root); points where it does not converge, or lands
+    outside the states'/inputs' bounds, fall back to the exact per-point solution of
+    :class:`~maglev_design.model.plant.PlantBuilder`.
+    """
+
+    def __init__(
+        self, spec, plant: NonlinearPlant | None = None, nominal: Mapping[str, float] | None = None
+    ):
+        import sympy
+
+        self.spec = spec
+        self.plant = plant or NonlinearPlant(spec)
+        sym, _ = self.plant._symbolic
+        self._sym = sym
+        op = spec.operating_point
+        table = dict(sym.parameters)
+        args = list(sym.parameters.values())
+        self._derived = [
+            (d.name, sympy.lambdify(args, d.expression.to_sympy(table), "numpy"))
+            for d in spec.derived
+        ]
+        self._fixed = {
+            name: sympy.lambdify(args, e.to_sympy(table), "numpy") for name, e in op.fixed
+        }
+        self._solve = tuple(op.solve)
+        if nominal is None:
+            from maglev_design.model.plant import PlantBuilder
+
+            nominal = PlantBuilder(spec).at().equilibrium.values
+        self._start = {k: float(nominal[k]) for k in self._solve}
+        self._bounds = []
+        for sgn in spec.model.states + spec.model.inputs:
+            lo = (
+                sympy.lambdify(args, sgn.minimum.to_sympy(table), "numpy")
+                if sgn.minimum is not None
+                else None
+            )
+            hi = (
+                sympy.lambdify(args, sgn.maximum.to_sympy(table), "numpy")
+                if sgn.maximum is not None
+                else None
+            )
+            self._bounds.append((sgn.name, lo, hi))
+
+    def values(self, overrides: Mapping[str, np.ndarray], size: int) -> dict[str, np.ndarray]:
+        """Parameter and derived values (arrays of ``size``) with ``overrides`` applied."""
+        vals = {p.name: np.full(size, p.value) for p in self.spec.parameters}
+        for k, v in overrides.items():
+            vals[k] = np.broadcast_to(np.asarray(v, dtype=float), (size,)).copy()
+        for name, _ in self._derived:
+            vals.setdefault(name, np.zeros(size))
+        for name, fun in self._derived:
+            vals[name] = np.broadcast_to(
+                np.asarray(fun(*[vals[k] for k in self._sym.parameters]), float), (size,)
+            )
+        return vals
+
+    def linearize(self, overrides: Mapping[str, np.ndarray], size: int):
+        """``(valid (N,), x0 (n,N), u0 (m,N), A, B, C, D, values)``; ``valid`` False where no equilibrium."""
+        vals = self.values(overrides, size)
+        params = [vals[k] for k in self._sym.parameters]
+        plant = self.plant
+        names = [*plant.states, *plant.inputs]
+        sig = {
+            k: np.broadcast_to(np.asarray(f(*params), float), (size,)).copy()
+            for k, f in self._fixed.items()
+        }
+        for k in self._solve:
+            sig[k] = np.full(size, self._start[k])
+        cols = [names.index(k) for k in self._solve]
+        n = plant.n
+        with np.errstate(all="ignore"):
+            for _ in range(60):
+                x = np.array([sig[k] for k in plant.states])
+                u = np.array([sig[k] for k in plant.inputs])
+                res = plant.f(x, u, params)  # (n, N)
+                A, B, _, _ = plant.jacobians(x, u, params)
+                J = np.concatenate([A, B], axis=2)[:, :, cols]  # (N, n, k)
+                step = (np.linalg.pinv(J) @ res.T[:, :, None])[..., 0]  # (N, k)
+                for j, k in enumerate(self._solve):
+                    sig[k] = sig[k] - step[:, j]
+                if np.all(
+                    np.abs(step) <= 1e-13 * (1 + np.abs(np.array([sig[k] for k in self._solve]).T))
+                ):
+                    break
+            x0 = np.array([sig[k] for k in plant.states], dtype=float)
+            u0 = np.array([sig[k] for k in plant.inputs], dtype=float)
+            res = plant.f(x0, u0, params)
+            scale = np.maximum(1.0, np.max(np.abs(plant.f(x0, u0 * 0, params)), axis=0))
+            valid = np.all(np.isfinite(res), axis=0) & (np.max(np.abs(res), axis=0) <= 1e-8 * scale)
+            for name, lo, hi in self._bounds:
+                v = sig[name]
+                if lo is not None:
+                    valid &= v >= np.asarray(lo(*params), float)
+                if hi is not None:
+                    valid &= v <= np.asarray(hi(*params), float)
+            A, B, C, D = plant.jacobians(np.nan_to_num(x0), np.nan_to_num(u0), params)
+        valid &= np.all(np.isfinite(A), axis=(1, 2)) & np.all(np.isfinite(B), axis=(1, 2))
+        if not valid.all():  # the exact per-point route for the points Newton missed
+            bad = np.nonzero(~valid)[0]
+            sub = {
+                k: v[bad] for k, v in vals.items() if k in {p.name for p in self.spec.parameters}
+            }
+            ok2, x2, u2, A2, B2, C2, D2, _ = self._linearize_pointwise(
+                self.values(sub, bad.size), bad.size
+            )
+            valid[bad], x0[:, bad], u0[:, bad] = ok2, x2, u2
+            A[bad], B[bad], C[bad], D[bad] = A2, B2, C2, D2
+        del n
+        return valid, x0, u0, A, B, C, D, vals
+
+    def _linearize_pointwise(self, vals, size):
+        from maglev_design.model.plant import PlantBuilder
+
+        builder = PlantBuilder(self.spec)
+        n, m = self.plant.n, self.plant.m
+        x0, u0 = np.full((n, size), np.nan), np.full((m, size), np.nan)
+        A, B = np.zeros((size, n, n)), np.zeros((size, n, m))
+        C, D = np.zeros((size, self.plant.p, n)), np.zeros((size, self.plant.p, m))
+        valid = np.zeros(size, dtype=bool)
+        names = [p.name for p in self.spec.parameters]
+        for i in range(size):
+            try:
+                pt = builder.at({k: float(vals[k][i]) for k in names})
+            except ModelError:
+                continue
+            valid[i] = True
+            x0[:, i] = [pt.equilibrium.values[s] for s in self.plant.states]
+            u0[:, i] = [pt.equilibrium.values[s] for s in self.plant.inputs]
+            A[i], B[i], C[i], D[i] = pt.linear.ss.arrays()
+        return valid, x0, u0, A, B, C, D, vals
+
+
+# -- batched loop figures ----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SweepResult:
+    """Per-point figures of a sweep, flattened in grid order (the last axis varies fastest)."""
+
+    design: str
+    axes: tuple[Axis, ...]
+    points: dict[str, np.ndarray]  # axis name -> (N,)
+    valid: np.ndarray
+    stable: np.ndarray
+    poles: np.ndarray  # (N, nz) complex
+    dominant: np.ndarray  # (N,) complex, s-plane equivalent
+    damping: np.ndarray  # (N,) min zeta over the poles
+    phase_margin: np.ndarray  # deg
+    gain_margin_up: np.ndarray  # dB (gain increase left)
+    gain_margin_down: np.ndarray  # dB (gain decrease left)
+    overshoot: np.ndarray
+    settling_time: np.ndarray
+    final_value: np.ndarray
+    dt: float | None
+
+    @property
+    def size(self) -> int:
+        return self.valid.size
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(a.values.size for a in self.axes)
+
+    def worst(self, count: int = 5) -> np.ndarray:
+        """Indices of the worst points: unstable first (largest dominant real part), then least damped."""
+        key_unstable = ~(self.stable & self.valid)
+        score = np.where(
+            key_unstable,
+            -1e9 + np.nan_to_num(-self.dominant.real, nan=0.0),
+            np.nan_to_num(self.damping, nan=-1.0),
+        )
+        return np.argsort(score, kind="stable")[:count]
+
+    def rows(self) -> list[dict]:
+        """One JSON-friendly dict per point."""
+        out = []
+        for i in range(self.size):
+            row = {a.name: float(self.points[a.name][i]) for a in self.axes}
+            row.update(
+                {
+                    "valid": bool(self.valid[i]),
+                    "stable": bool(self.stable[i]),
+                    "dominant_re": float(self.dominant[i].real),
+                    "dominant_im": float(abs(self.dominant[i].imag)),
+                    "damping": float(self.damping[i]),
+                    "phase_margin_deg": float(self.phase_margin[i]),
+                    "gain_margin_up_db": float(self.gain_margin_up[i]),
+                    "gain_margin_down_db": float(self.gain_margin_down[i]),
+                    "overshoot": float(self.overshoot[i]),
+                    "settling_time": float(self.settling_time[i]),
+                    "final_value": float(self.final_value[i]),
+                }
+            )
+            out.append(row)
+        return out
+
+
+def margins(w: np.ndarray, L: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Phase margin (deg) and upward/downward gain margins (dB) of ``1 + L = 0`` from ``L (N, F)``.
+
+    Crossings are found on the grid ``w`` and interpolated linearly; ``inf`` where none exists.
+
+    Examples
+    --------
+    >>> w = np.logspace(-1, 2, 4000)
+    >>> s = 1j * w
+    >>> L = (4 / ((s + 1) ** 3))[None, :]
+    >>> pm, up, down = margins(w, L)
+    >>> round(float(pm[0]), 1), round(float(up[0]), 2)
+    (27.1, 6.02)
+    """
+    N = L.shape[0]
+    mag = np.abs(L)
+    ph = np.unwrap(np.angle(L), axis=1)
+    pm = np.full(N, np.inf)
+    up = np.full(N, np.inf)
+    down = np.full(N, np.inf)
+    lm = np.log(np.maximum(mag, 1e-300))
+    # gain crossovers |L| = 1
+    cross = np.nonzero(np.sign(lm[:, :-1]) != np.sign(lm[:, 1:]))
+    for i, k in zip(*cross, strict=True):
+        a = lm[i, k] / (lm[i, k] - lm[i, k + 1])
+        p = ph[i, k] + a * (ph[i, k + 1] - ph[i, k])
+        margin = (math.degrees(p) + 180.0) % 360.0
+        margin = margin - 360.0 if margin > 180.0 else margin
+        if abs(margin) < abs(pm[i]):
+            pm[i] = margin
+    # phase crossovers: L real and negative
+    im = L.imag
+    cross = np.nonzero(np.sign(im[:, :-1]) != np.sign(im[:, 1:]))
+    for i, k in zip(*cross, strict=True):
+        a = im[i, k] / (im[i, k] - im[i, k + 1])
+        re = L.real[i, k] + a * (L.real[i, k + 1] - L.real[i, k])
+        if re >= 0:
+            continue
+        db = 20 * math.log10(abs(re))
+        if db < 0:
+            up[i] = min(up[i], -db)
+        else:
+            down[i] = min(down[i], db)
+    return pm, up, down
+
+
+def frequency_grid(loops_poles: np.ndarray, dt: float | None, count: int = 600) -> np.ndarray:
+    """A log frequency grid covering the poles (and up to the Nyquist frequency when sampled)."""
+    p = np.asarray(loops_poles, dtype=complex).ravel()
+    if dt:
+        p = np.log(np.where(np.abs(p) > 0, p, 1e-12)) / dt
+    mags = np.abs(p[np.isfinite(p)])
+    mags = mags[mags > 1e-9]
+    lo = max(float(np.min(mags)) / 100 if mags.size else 0.01, 1e-4)
+    hi = float(np.max(mags)) * 100 if mags.size else 1e4
+    if dt:
+        hi = min(hi, math.pi / dt * 0.999)
+    return np.logspace(math.log10(lo), math.log10(hi), count)
+
+
+def step_batch(loop: LinearLoop, horizon: float, samples: int = 1500, band: float = 0.02):
+    """Batched step response figures ``(overshoot, settling, final)`` of the stable points of ``loop``."""
+    A, Br, Brd, C = loop.A, loop.Br, loop.Brd, loop.C
+    N, nz = A.shape[0], A.shape[-1]
+    if loop.dt is None:
+        h = horizon / samples
+        Ad, Bd = zoh(A, Br, h)
+        z = Brd[..., 0].copy()  # impulse of dr/dt at t = 0 (continuous derivative on r)
+        steps = samples
+        with np.errstate(all="ignore"):
+            final = -(C @ np.linalg.solve(A, Br))[:, 0, 0]
+    else:
+        stride = max(1, int(math.ceil(horizon / loop.dt / 3000)))  # at most ~3000 batched steps
+        h = loop.dt * stride
+        Ad, Bd = A, Br
+        if stride > 1:
+            Ad, Bd = np.linalg.matrix_power(A, stride), np.zeros_like(Br)
+            P = np.broadcast_to(np.eye(nz), A.shape).copy()
+            for _ in range(stride):
+                Bd = Bd + P @ Br
+                P = P @ A
+        z = np.zeros((N, nz))
+        steps = int(max(math.ceil(horizon / h), 10))
+        with np.errstate(all="ignore"):
+            final = (C @ np.linalg.solve(np.eye(nz) - A, Br))[:, 0, 0]
+    Cv = C[:, 0, :]
+    Bv = Bd[..., 0]
+    ys = np.empty((steps + 1, N))
+    ys[0] = np.einsum("nk,nk->n", Cv, z)
+    with np.errstate(all="ignore"):
+        for k in range(steps):
+            z = np.einsum("nij,nj->ni", Ad, z) + Bv
+            ys[k + 1] = np.einsum("nk,nk->n", Cv, z)
+    t = np.arange(steps + 1) * h
+    with np.errstate(all="ignore"):
+        peak = np.max(ys * np.sign(final), axis=0) * np.sign(final)
+        overshoot = np.maximum((peak - final) / np.abs(final), 0.0)
+        outside = np.abs(ys - final) > band * np.abs(final)
+        last = np.where(outside.any(axis=0), steps - np.argmax(outside[::-1], axis=0), 0)
+        settling = np.where(last >= steps, np.nan, t[np.minimum(last, steps)])
+    return overshoot, settling, final
+
+
+def evaluate(
+    law: Law, A, B, C, fwd=None, fbk=None, *, horizon: float | None = None, band: float = 0.02
+):
+    """Figures of ``law`` around ``N`` linear plants (batched; see :class:`SweepResult`)."""
+    loop = linear_loop(law, A, B, C, fwd, fbk)
+    poles = loop.poles()
+    dt = law.dt
+    if dt:
+        stable = np.all(np.abs(poles) < 1 - 1e-9, axis=1)
+        s = np.log(np.where(np.abs(poles) > 0, poles, 1e-300).astype(complex)) / dt
+    else:
+        stable = np.all(poles.real < -1e-9, axis=1)
+        s = poles
+    idx = np.argmax(s.real, axis=1)
+    dominant = s[np.arange(len(s)), idx]
+    with np.errstate(all="ignore"):
+        zeta = np.where(np.abs(s) > 1e-9, -s.real / np.abs(s), 1.0)
+    damping = np.min(zeta, axis=1)
+    w = frequency_grid(poles[stable] if stable.any() else poles, dt)
+    Lw = loop.loop_gain(w)
+    pm, up, down = margins(w, Lw)
+    if horizon is None:
+        sig = -s.real[stable]
+        slow = float(np.min(sig)) if sig.size else 1.0
+        horizon = float(min(1.5 * -math.log(band / 10) / max(slow, 1e-6), 20.0))
+    ov, st, fv = step_batch(loop, horizon, band=band)
+    nan = np.where(stable, 1.0, np.nan)
+    return {
+        "stable": stable,
+        "poles": poles,
+        "dominant": dominant,
+        "damping": damping,
+        "phase_margin": np.where(stable, pm, np.nan),
+        "gain_margin_up": np.where(stable, up, np.nan),
+        "gain_margin_down": np.where(stable, down, np.nan),
+        "overshoot": ov * nan,
+        "settling_time": st * nan,
+        "final_value": fv * nan,
+    }
+
+
+def block_mats(spec, names: Sequence[str], vals: Mapping[str, np.ndarray], size: int):
+    """Series blocks evaluated at every point (``None`` for no blocks)."""
+    if not names:
+        return None
+    from maglev_design.model.linearize import evaluate_tf
+
+    blocks = {b.name: b for b in spec.blocks}
+    mats = []
+    for i in range(size):
+        point = {k: float(v[i]) for k, v in vals.items()}
+        mats.append(
+            series(
+                [
+                    evaluate_tf(blocks[n].form, blocks[n].entries, point, f"blocks.{n}")
+                    for n in names
+                ]
+            )
+        )
+    return tuple(np.stack([m[j] for m in mats]) for j in range(4))
+
+
+def grid_points(axes: Sequence[Axis]) -> dict[str, np.ndarray]:
+    """The full grid, flattened (last axis fastest)."""
+    mesh = list(itertools.product(*[a.values for a in axes]))
+    return {a.name: np.array([p[i] for p in mesh], dtype=float) for i, a in enumerate(axes)}
+
+
+def sweep_chunk(
+    lin: GridLinearizer,
+    law: Law,
+    points: Mapping[str, np.ndarray],
+    *,
+    forward=(),
+    feedback=(),
+    horizon: float | None = None,
+) -> dict[str, np.ndarray]:
+    """Evaluate one chunk of grid points (the unit of work of a ``--jobs`` worker)."""
+    size = next(iter(points.values())).size
+    valid, x0, u0, A, B, C, D, vals = lin.linearize(points, size)
+    if np.any(D != 0):
+        raise ModelError("the sweep needs a plant without feedthrough (D = 0)", key="model.outputs")
+    n = A.shape[-1]
+    Ai = np.where(valid[:, None, None], A, -np.eye(n))
+    fw = block_mats(lin.spec, forward, vals, size)
+    fb = block_mats(lin.spec, feedback, vals, size)
+    res = evaluate(law, Ai, B, C, fw, fb, horizon=horizon)
+    res["valid"] = valid
+    res["stable"] = res["stable"] & valid
+    return res
+
+
+def run_sweep(
+    design_run,
+    name: str,
+    axes: Sequence[Axis],
+    *,
+    chunk: int = 250,
+    progress=None,
+    jobs: int = 1,
+    spec_path: str | None = None,
+    overrides: Sequence[str] = (),
+    implementation: str | None = None,
+) -> SweepResult:
+    """Sweep design ``name`` of ``design_run`` over the grid of ``axes``.
+
+    ``progress(done, total)`` is called after every chunk.  ``jobs > 1`` evaluates chunks in
+    worker processes (each loads ``spec_path`` with ``overrides`` and designs ``name`` once).
+
+    Examples
+    --------
+    >>> from maglev_design.pipeline import run
+    >>> from maglev_design.spec.load import load_spec
+    >>> spec = load_spec("specs/inteco_mls.yaml")  # doctest: +SKIP
+    >>> res = run_sweep(run(spec, only=("pd",)), "pd", [parse_axis("m=30g..60g:5", spec)])  # doctest: +SKIP
+    >>> res.stable.tolist()  # doctest: +SKIP
+    """
+    from maglev_design.errors import DesignError
+    from maglev_design.sim.closed_loop import default_t_end, law_of, loop_structure
+
+    spec = design_run.spec
+    result = design_run.designs.get(name)
+    if result is None:
+        raise UsageError(
+            f"--design {name}: no such design (designs: {', '.join(design_run.designs) or 'none'})"
+        )
+    if isinstance(result, DesignError):
+        raise DesignError(
+            f"design '{name}' cannot be met, nothing to sweep: {result.reason}", design=name
+        )
+    fwd, fbk, _ = loop_structure(spec, name)
+    plant = NonlinearPlant(spec)
+    law = law_of(design_run, name, plant.n, implementation=implementation)
+    pts = grid_points(axes)
+    total = next(iter(pts.values())).size
+    horizon = default_t_end(result) * 1.2
+    starts = list(range(0, total, chunk))
+    parts: list[dict | None] = [None] * len(starts)
+    if jobs > 1 and len(starts) > 1:
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        with ProcessPoolExecutor(
+            max_workers=jobs,
+            initializer=_worker_init,
+            initargs=(spec_path, tuple(overrides), name, implementation),
+        ) as pool:
+            futs = {
+                pool.submit(
+                    _worker_chunk, {k: v[s : s + chunk] for k, v in pts.items()}, horizon
+                ): i
+                for i, s in enumerate(starts)
+            }
+            for done, fut in enumerate(as_completed(futs), start=1):
+                parts[futs[fut]] = fut.result()
+                if progress:
+                    progress(min(done * chunk, total), total)
+    else:
+        lin = GridLinearizer(spec, plant, design_run.nominal.equilibrium.values)
+        for i, s in enumerate(starts):
+            parts[i] = sweep_chunk(
+                lin,
+                law,
+                {k: v[s : s + chunk] for k, v in pts.items()},
+                forward=fwd,
+                feedback=fbk,
+                horizon=horizon,
+            )
+            if progress:
+                progress(min(s + chunk, total), total)
+    nz = max(p["poles"].shape[1] for p in parts)
+    cat = {k: np.concatenate([p[k] for p in parts]) for k in parts[0] if k != "poles"}
+    poles = np.concatenate(
+        [
+            np.pad(p["poles"], ((0, 0), (0, nz - p["poles"].shape[1])), constant_values=np.nan)
+            for p in parts
+        ]
+    )
+    return SweepResult(
+        name,
+        tuple(axes),
+        pts,
+        cat["valid"],
+        cat["stable"],
+        poles,
+        cat["dominant"],
+        cat["damping"],
+        cat["phase_margin"],
+        cat["gain_margin_up"],
+        cat["gain_margin_down"],
+        cat["overshoot"],
+        cat["settling_time"],
+        cat["final_value"],
+        law.dt,
+    )
+
+
+_WORKER: dict = {}
+
+
+def _worker_init(spec_path, overrides, name, implementation) -> None:
+    from maglev_design.pipeline import run
+    from maglev_design.sim.closed_loop import law_of, loop_structure
+    from maglev_design.spec.load import load_spec
+
+    spec = load_spec(spec_path, overrides)
+    dr = run(spec, (name,))
+    fwd, fbk, _ = loop_structure(spec, name)
+    lin = GridLinearizer(spec, nominal=dr.nominal.equilibrium.values)
+    _WORKER.update(
+        lin=lin, law=law_of(dr, name, lin.plant.n, implementation=implementation), fwd=fwd, fbk=fbk
+    )
+
+
+def _worker_chunk(points, horizon):
+    w = _WORKER
+    return sweep_chunk(
+        w["lin"], w["law"], points, forward=w["fwd"], feedback=w["fbk"], horizon=horizon
+    )
+
+
+def sweep_csv(res: SweepResult) -> str:
+    """Every grid point as CSV (SI, margins in dB and degrees)."""
+    rows = res.rows()
+    if not rows:
+        return ""
+    head = list(rows[0])
+    lines = [",".join(head)]
+    for r in rows:
+        lines.append(
+            ",".join(str(r[k]).lower() if isinstance(r[k], bool) else f"{r[k]:.9g}" for k in head)
+        )
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,40 @@
+"""Shared, cached design runs for the simulation/plot/report/sweep tests (each built once per session)."""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+MLS = ROOT / "specs" / "inteco_mls.yaml"
+EI = ROOT / "specs" / "ei_levitator.yaml"
+MLS_DESIGNS = ("pd", "pid_z", "state_feedback")
+EI_DESIGNS = ("analog_outer", "digital_outer")
+
+
+@functools.cache
+def mls_run():
+    from maglev_design.pipeline import run
+    from maglev_design.spec.load import load_spec
+
+    return run(load_spec(MLS), MLS_DESIGNS)
+
+
+@functools.cache
+def ei_run():
+    """The UNMdP loop designs, or None while the spec does not have them yet."""
+    from maglev_design.pipeline import run
+    from maglev_design.spec.load import load_spec
+
+    spec = load_spec(EI)
+    names = {d.name for d in spec.designs}
+    if not set(EI_DESIGNS) <= names:
+        return None
+    return run(spec, EI_DESIGNS)
+
+
+@functools.cache
+def mls_plant():
+    from maglev_design.sim.plant import NonlinearPlant
+
+    return NonlinearPlant(mls_run().spec)
