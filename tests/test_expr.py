@@ -428,6 +428,7 @@ def test_property_evaluate_matches_sympy(text, values):
         return
     if not _well_conditioned(expr, values, result):
         return
+    # absolute floor: a difference that cancels to 0 in floats may be ~1e-165 at 30 digits
     scale = max(abs(result), 1e-300)
-    assert abs(value.imag) <= 1e-9 * scale
-    assert math.isclose(value.real, result, rel_tol=1e-7, abs_tol=1e-300), (text, values)
+    assert abs(value.imag) <= 1e-9 * scale + 1e-12
+    assert math.isclose(value.real, result, rel_tol=1e-7, abs_tol=1e-12), (text, values)
