@@ -220,3 +220,26 @@ def test_p_and_pi_are_explained_with_exit_1(kind, tmp_path):
     assert "stabilises" in reason and "right half plane" in reason
     assert f"design '{kind}' cannot be met" in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize(("name", "method"), [("pd", "backward_euler"), ("pid", "backward_euler"), ("pid", "tustin")])
+def test_sampled_loop_of_the_discretised_controllers(doc, name, method):
+    """The thesis' 1 ms discretisations, closed around the ZOH plant the MCU really sees.
+
+    Second route: python-control c2d (zoh) of the plant and feedback with the discrete controller.
+    Both agree that these lightly damped designs do not survive the hold's delay at 1 ms.
+    """
+    import control
+
+    d = doc["designs"][name]
+    z = next(z for z in d["discrete"] if z["method"] == method)
+    num, den = _plant(doc)
+    Gz = control.c2d(control.tf(list(num), list(den)), z["dt"], "zoh")
+    Cz = control.tf(z["num"], z["den"], z["dt"])
+    loop = control.feedback(Cz * Gz, 1, sign=+1 if d["feedback"] == "positive" else -1)
+    worst = max(abs(p) for p in control.poles(loop))
+    ours = max(abs(complex(*p)) for p in z["sampled_loop"]["poles"])
+    assert ours == pytest.approx(worst, rel=1e-6)
+    assert z["sampled_loop"]["stable"] is bool(worst < 1)
+    assert worst > 1  # pd: |z| = 1.016; the warning says so
+    assert any(method in w and "unstable" in w for w in doc["warnings"])

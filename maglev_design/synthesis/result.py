@@ -84,6 +84,8 @@ class Discretization:
     tf: TransferFunction
     difference_equation: str
     prewarp: float | None = None
+    #: the loop closed with this controller around the ZOH-sampled plant (what the MCU really runs)
+    sampled_loop: ClosedLoop | None = None
 
     def to_json(self) -> dict:
         tf = self.tf.to_json()
@@ -91,6 +93,8 @@ class Discretization:
                "difference_equation": self.difference_equation}
         if self.prewarp is not None:
             out["prewarp"] = self.prewarp
+        if self.sampled_loop is not None:
+            out["sampled_loop"] = self.sampled_loop.to_json()
         return out
 
 

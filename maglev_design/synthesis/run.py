@@ -24,6 +24,10 @@ def run_design(ds: DesignSpec, nominal, cases: Sequence = ()) -> DesignResult:
         return _with_cases(result, cases, ds)
     if ds.kind == "state_feedback":
         return _state_feedback(ds, nominal.linear, cases)
+    if ds.kind in ("lead", "lag", "integrator"):  # UNMdP ch. 5-6: cases are closed inside the loop design
+        from maglev_design.synthesis.loop_run import run_loop_design
+
+        return run_loop_design(ds, nominal, cases)
     raise DesignError(f"design kind '{ds.kind}' has no synthesis method", design=ds.name)
 
 
@@ -75,7 +79,7 @@ def _root_locus(ds: DesignSpec, plant: TransferFunction) -> DesignResult:
         result = rootlocus.design_pd(plant, target_of(ds), steady_state_error=o.get("steady_state_error"))
     else:
         result = rootlocus.design_pid(plant, target_of(ds), split=o.get("zero_split", 0.49), zero=o.get("zero"))
-    return _discretized(ds, result)
+    return _discretized(ds, result, plant)
 
 
 def _root_locus_z(ds: DesignSpec, plant: TransferFunction) -> DesignResult:
@@ -102,7 +106,7 @@ def _root_locus_z(ds: DesignSpec, plant: TransferFunction) -> DesignResult:
     return dataclasses.replace(result, notes=result.notes + notes, extra={**result.extra, **extra})
 
 
-def _discretized(ds: DesignSpec, result: DesignResult) -> DesignResult:
+def _discretized(ds: DesignSpec, result: DesignResult, plant: TransferFunction) -> DesignResult:
     from maglev_design.discretize import discretize_design
 
     methods = ds.options.get("discrete", ())
@@ -122,7 +126,34 @@ def _discretized(ds: DesignSpec, result: DesignResult) -> DesignResult:
             result = discretize_design(result, T, [m["method"]], prewarp=m.get("prewarp"))
         except DesignError as exc:  # one impossible method (ZOH of a PD) does not sink the design
             result = dataclasses.replace(result, warnings=result.warnings + (f"{m['method']}: {exc.reason}",))
-    return result
+    return _sampled_loops(result, plant)
+
+
+def _sampled_loops(result: DesignResult, plant: TransferFunction) -> DesignResult:
+    """Close each discretised controller around the ZOH plant and warn when that loop is unstable.
+
+    A continuous design discretised by a rule of thumb (backward Euler at 1 ms) is only as good as
+    the sampled loop: the hold adds about T/2 of delay, which a lightly damped design may not bear.
+    """
+    import numpy as np
+
+    from maglev_design.analysis import is_stable
+    from maglev_design.discretize import discretize
+
+    held: dict[float, TransferFunction] = {}
+    discrete, warnings = [], list(result.warnings)
+    for d in result.discrete:
+        G = held.setdefault(d.dt, discretize(plant, d.dt, "zoh"))
+        C = d.tf
+        char = np.polyadd(np.polymul(C.den, G.den), -result.feedback_sign * np.polymul(C.num, G.num))
+        poles = tuple(complex(p) for p in np.roots(char))
+        stable = is_stable(poles, d.dt)
+        discrete.append(dataclasses.replace(d, sampled_loop=ClosedLoop(poles, stable)))
+        if not stable:
+            worst = max(abs(p) for p in poles)
+            warnings.append(f"{d.method} at T = {d.dt:g} s: the sampled loop (controller around the ZOH plant) "
+                            f"is unstable, largest |z| = {worst:.4g}; shorten T or design in the z-plane (plane: z)")
+    return dataclasses.replace(result, discrete=tuple(discrete), warnings=tuple(warnings))
 
 
 def _roots(roots) -> str:
