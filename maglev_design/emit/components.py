@@ -1,0 +1,140 @@
+"""Component lists of the realised stages: table rows, part counts, the CSV bill of materials
+and the ngspice netlists, all rendered from the JSON document (``stages``).
+
+Examples
+--------
+>>> doc = {"stages": [{"name": "lead_1", "components": [
+...     {"ref": "Rx", "ideal": 1108.5, "value": 1100.0, "series": "E96", "fixed": False,
+...      "unit": "ohm", "tolerance": 0.01, "role": "pole resistor"}]}]}
+>>> print(bom_csv(doc).splitlines()[1])
+Rx,lead_1,1100,ohm,E96,1%
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections import Counter
+
+from maglev_design.circuits import series as eseries
+
+BOM_COLUMNS = ("ref", "stage", "value", "unit", "series", "tolerance")
+
+
+def _tol(c: dict) -> str:
+    t = c.get("tolerance")
+    return "" if t is None else f"{100 * t:g}%"
+
+
+def value_text(value: float, unit: str) -> str:
+    """``1.1 kΩ`` / ``22 µF`` style engineering text.
+
+    Examples
+    --------
+    >>> value_text(21500.0, "ohm"), value_text(2.2e-5, "F"), value_text(2.7e-10, "F")
+    ('21.5 kΩ', '22 µF', '270 pF')
+    """
+    prefixes = [
+        (1e9, "G"),
+        (1e6, "M"),
+        (1e3, "k"),
+        (1.0, ""),
+        (1e-3, "m"),
+        (1e-6, "µ"),
+        (1e-9, "n"),
+        (1e-12, "p"),
+    ]
+    sym = {"ohm": "Ω", "F": "F"}.get(unit, unit)
+    for scale, p in prefixes:
+        if abs(value) >= scale * 0.9995:
+            return f"{value / scale:.4g} {p}{sym}"
+    return f"{value:.4g} {sym}"
+
+
+def bom_csv(doc: dict) -> str:
+    """The CSV bill of materials: one row per part of every stage (ref, stage, value, unit,
+    series, tolerance); values in SI, plain numbers so a spreadsheet reads them."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(BOM_COLUMNS)
+    for st in doc.get("stages", []):
+        for c in st["components"]:
+            w.writerow(
+                [
+                    c["ref"],
+                    st["name"],
+                    f"{c['value']:.6g}",
+                    c.get("unit", ""),
+                    c.get("series", ""),
+                    _tol(c),
+                ]
+            )
+    return buf.getvalue()
+
+
+def part_counts(doc: dict) -> list[tuple[str, str, int]]:
+    """(value text, series, count) over every stage, most used first."""
+    counts: Counter = Counter()
+    for st in doc.get("stages", []):
+        for c in st["components"]:
+            counts[(value_text(c["value"], c.get("unit", "")), c.get("series", ""))] += 1
+    return [(v, s, n) for (v, s), n in sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))]
+
+
+def stage_rows(stage: dict) -> list[tuple[str, ...]]:
+    """Rows (ref, role, ideal, chosen, series, deviation) of one stage's table."""
+    rows = []
+    for c in stage["components"]:
+        unit = c.get("unit", "")
+        chosen = value_text(c["value"], unit)
+        if c.get("fixed"):
+            chosen += " (fixed)"
+        elif c.get("same_as"):
+            chosen += f" (= {c['same_as']})"
+        dev = "" if c.get("fixed") else f"{100 * c.get('deviation', 0.0):+.2f} %"
+        rows.append(
+            (
+                c["ref"],
+                c.get("role", ""),
+                value_text(c["ideal"], unit),
+                chosen,
+                c.get("series", ""),
+                dev,
+            )
+        )
+    return rows
+
+
+def nonstandard(value: float) -> str:
+    """Which series a thesis value belongs to, for remarks (``'E24'``, ``'none'``).
+
+    Examples
+    --------
+    >>> nonstandard(459e3), nonstandard(50e3), nonstandard(291.8)
+    ('E192', 'none', 'none')
+    """
+    return eseries.smallest_series(value) or "none"
+
+
+def netlists(
+    doc: dict,
+    opamp: str = "one_pole",
+    a_ol: float | None = None,
+    gbw: float | None = None,
+    points: int = 20,
+) -> dict[str, str]:
+    """``{stage_name.cir: netlist}`` for every stage of the document."""
+    from maglev_design.circuits import spice
+    from maglev_design.circuits.stages import TOPOLOGIES
+
+    out = {}
+    for st in doc.get("stages", []):
+        topo = TOPOLOGIES[st["topology"]].with_parts({c["ref"] for c in st["components"]})
+        values = {c["ref"]: c["value"] for c in st["components"]}
+        band = st.get("band")
+        band_hz = (band[0] / 6.283185307179586, band[1] / 6.283185307179586) if band else None
+        kw = {k: v for k, v in (("a_ol", a_ol), ("gbw", gbw)) if v is not None}
+        out[f"{st['name']}.cir"] = spice.netlist(
+            topo, values, title=st["name"], opamp=opamp, band_hz=band_hz, points=points, **kw
+        )
+    return out
