@@ -1,0 +1,470 @@
+"""Loop analysis for frequency-domain design: feedback sign, Nyquist counts, exact gain windows.
+
+Conventions
+-----------
+* The open loop is ``K L(x)`` with ``K > 0`` and ``L = N/D`` (the controller shape times the
+  forward and feedback paths).  ``sign`` is the feedback sign: ``-1`` closes ``1 + K L = 0``
+  (negative feedback), ``+1`` closes ``1 - K L = 0`` (positive feedback, UNMdP fig. 5.5).  The
+  characteristic polynomial is ``D - sign K N``.
+* Nyquist (UNMdP eq. 5.4): ``P`` open-loop poles in the right half plane, ``N`` clockwise
+  encirclements of ``-1`` by ``K L`` (negative feedback) or of ``+1`` (positive feedback, i.e. of
+  ``-1`` by ``-K L``), ``Z = N + P`` closed-loop poles in the right half plane.
+* A *gain window* is the set of ``K > 0`` for which the closed loop is stable, as open intervals.
+  It is exact: the boundaries are the gains at which a closed-loop root crosses the imaginary axis
+  (``K = D(jw)/(sign N(jw))`` real and positive, with ``w`` a root of ``Im D(jw) conj N(jw) = 0``)
+  or escapes to infinity, polished by root finding on the largest real part.
+* ``x`` is ``s`` or ``w`` (the w-plane is an s-like plane); every function here is continuous-time
+  except :func:`feedback_loop` and :func:`closed_loop_poles`, which also take discrete systems.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from maglev_design.analysis import is_stable
+from maglev_design.errors import DesignError
+from maglev_design.lti import TransferFunction, sort_complex
+
+SIGN_NAMES = {-1: "negative", 1: "positive"}
+
+
+# == closed loops ===============================================================================
+def characteristic(L: TransferFunction, gain: float, sign: int) -> np.ndarray:
+    """``D - sign·gain·N``: the closed-loop characteristic polynomial of ``gain·L``.
+
+    Examples
+    --------
+    >>> L = TransferFunction((1.0,), (1.0, -1.0))        # 1/(s - 1)
+    >>> characteristic(L, 3.0, -1).tolist()              # s - 1 + 3
+    [1.0, 2.0]
+    """
+    _check_sign(sign)
+    return np.polyadd(np.asarray(L.den, float), -sign * gain * np.asarray(L.num, float))
+
+
+def closed_loop_poles(L: TransferFunction, gain: float, sign: int) -> tuple[complex, ...]:
+    """Roots of :func:`characteristic` (s, w or z, whatever ``L`` is in).
+
+    Examples
+    --------
+    >>> closed_loop_poles(TransferFunction((1.0,), (1.0, -1.0)), 3.0, -1)
+    ((-2+0j),)
+    """
+    char = characteristic(L, gain, sign)
+    return sort_complex(np.roots(char)) if len(char) > 1 else ()
+
+
+def feedback_loop(
+    forward: TransferFunction, feedback: TransferFunction, sign: int
+) -> TransferFunction:
+    """``forward/(1 - sign·forward·feedback)`` without cancelling anything.
+
+    Examples
+    --------
+    >>> T = feedback_loop(TransferFunction((2.0,), (1.0, 0.0)), TransferFunction((1.0,), (1.0,)), -1)
+    >>> T.num, T.den
+    ((2.0,), (1.0, 2.0))
+    """
+    _check_sign(sign)
+    if forward.dt != feedback.dt:
+        raise ValueError("forward and feedback paths have different sample times")
+    num = np.polymul(forward.num, feedback.den)
+    den = np.polyadd(
+        np.polymul(forward.den, feedback.den), -sign * np.polymul(forward.num, feedback.num)
+    )
+    return TransferFunction(num, den, forward.dt)
+
+
+def unstable_count(poles: Sequence[complex], dt: float | None = None) -> int:
+    """How many ``poles`` are in the closed right half plane (or on/outside the unit circle).
+
+    Examples
+    --------
+    >>> unstable_count([-1, 2, 0.5j]), unstable_count([0.5, 1.2], dt=0.1)
+    (2, 1)
+    """
+    if dt is None:
+        return sum(1 for p in poles if complex(p).real >= -1e-12)
+    return sum(1 for p in poles if abs(complex(p)) >= 1 - 1e-12)
+
+
+def dc_gain(tf: TransferFunction) -> float:
+    """``tf(0)`` (continuous) or ``tf(1)`` (discrete); ``inf`` with a pole there.
+
+    Examples
+    --------
+    >>> dc_gain(TransferFunction((3.0,), (1.0, 2.0))), dc_gain(TransferFunction((1.0,), (1.0, 0.0)))
+    (1.5, inf)
+    """
+    x = 1.0 if tf.dt is not None else 0.0
+    d = float(np.polyval(tf.den, x))
+    n = float(np.polyval(tf.num, x))
+    if abs(d) <= 1e-14 * max(1.0, float(np.max(np.abs(tf.den)))):
+        return math.copysign(math.inf, n) if n != 0 else math.nan
+    return n / d
+
+
+# == Nyquist ====================================================================================
+@dataclass(frozen=True)
+class NyquistCount:
+    """The terms of ``Z = N + P`` for one loop (UNMdP eq. 5.4)."""
+
+    P: int  # open-loop poles in the right half plane
+    N: int  # clockwise encirclements of the critical point (-1, or +1 for positive feedback)
+    Z: int  # closed-loop poles in the right half plane
+    critical_point: float
+
+    def to_json(self) -> dict:
+        return {"P": self.P, "N": self.N, "Z": self.Z, "critical_point": self.critical_point}
+
+
+def nyquist_count(L: TransferFunction, gain: float = 1.0, sign: int = -1) -> NyquistCount:
+    """``P``, ``N`` and ``Z`` of ``gain·L`` closed with feedback ``sign`` (python-control).
+
+    ``N`` comes from ``control.nyquist_response(-sign·gain·L).count`` (clockwise encirclements
+    of ``-1``; poles on the imaginary axis are indented to their right, so they count as stable).
+
+    Examples
+    --------
+    >>> L = TransferFunction((1.0,), (1.0, -1.0))        # unstable pole at s = 1
+    >>> c = nyquist_count(L, 3.0, -1)
+    >>> c.P, c.N, c.Z
+    (1, -1, 0)
+    """
+    import control
+
+    if L.dt is not None:
+        raise ValueError("nyquist_count works on continuous (s or w) loops")
+    _check_sign(sign)
+    loop = (L * (-sign * gain)).to_control()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        resp = control.nyquist_response(loop, warn_encirclements=False, warn_nyquist=False)
+    P = sum(1 for p in L.poles() if p.real > 1e-12 * max(1.0, abs(p)))
+    N = int(round(float(np.squeeze(resp.count))))
+    return NyquistCount(P, N, N + P, float(sign))
+
+
+# == gain windows ===============================================================================
+@dataclass(frozen=True)
+class GainWindow:
+    """Stable gains ``K > 0`` as open intervals ``(low, high)``; ``high`` may be ``inf``."""
+
+    intervals: tuple[tuple[float, float], ...]
+
+    @property
+    def empty(self) -> bool:
+        return not self.intervals
+
+    @property
+    def low(self) -> float:
+        return self.intervals[0][0] if self.intervals else math.nan
+
+    @property
+    def high(self) -> float:
+        return self.intervals[-1][1] if self.intervals else math.nan
+
+    def contains(self, gain: float) -> bool:
+        """True when ``gain`` is strictly inside one of the intervals."""
+        return any(lo < gain < hi for lo, hi in self.intervals)
+
+    def interval_of(self, gain: float) -> tuple[float, float] | None:
+        return next(((lo, hi) for lo, hi in self.intervals if lo < gain < hi), None)
+
+    def describe(self) -> str:
+        """``15.9-35.35 dB (6.237-58.5)`` style text, or ``empty``."""
+        if self.empty:
+            return "empty: no gain stabilises the loop"
+        return ", ".join(
+            f"{_db_str(lo)} to {_db_str(hi)} dB ({_num(lo)} to {_num(hi)})"
+            for lo, hi in self.intervals
+        )
+
+    def to_json(self) -> dict:
+        return {
+            "intervals": [[lo, _finite(hi)] for lo, hi in self.intervals],
+            "intervals_db": [[_finite(_db(lo)), _finite(_db(hi))] for lo, hi in self.intervals],
+        }
+
+
+def gain_window(L: TransferFunction, sign: int) -> GainWindow:
+    """Exact set of ``K > 0`` that make ``D - sign K N`` Hurwitz (see the module docstring).
+
+    Examples
+    --------
+    >>> L = TransferFunction((1.0,), (1.0, -1.0))        # 1/(s - 1): negative feedback, K > 1
+    >>> w = gain_window(L, -1)
+    >>> round(w.low, 9), w.high
+    (1.0, inf)
+    >>> gain_window(L, +1).empty
+    True
+    """
+    if L.dt is not None:
+        raise ValueError("gain_window works on continuous (s or w) loops")
+    _check_sign(sign)
+    candidates = _boundary_gains(L, sign)
+
+    def stable(k: float) -> bool:
+        return is_stable(np.roots(characteristic(L, k, sign)), None, margin=0.0)
+
+    if not candidates:
+        return GainWindow(((0.0, math.inf),)) if stable(1.0) else GainWindow(())
+    edges = [0.0, *candidates, math.inf]
+    probes = [
+        candidates[0] / 2,
+        *(math.sqrt(a * b) for a, b in zip(candidates, candidates[1:], strict=False)),
+        candidates[-1] * 2,
+    ]
+    flags = [stable(k) for k in probes]
+    intervals: list[list[float]] = []
+    for i, ok in enumerate(flags):
+        if not ok:
+            continue
+        lo, hi = edges[i], edges[i + 1]
+        if intervals and intervals[-1][1] == lo:
+            intervals[-1][1] = hi
+        else:
+            intervals.append([lo, hi])
+    polished = []
+    for lo, hi in intervals:
+        inside = _probe_inside(lo, hi)
+        polished.append((_polish(L, sign, lo, inside), _polish(L, sign, hi, inside)))
+    return GainWindow(tuple(polished))
+
+
+def intersect_windows(windows: Sequence[GainWindow]) -> GainWindow:
+    """The gains stable for every window (the robust window over parameter cases).
+
+    Examples
+    --------
+    >>> a, b = GainWindow(((6.2, 58.5),)), GainWindow(((1.1, 10.7),))
+    >>> intersect_windows([a, b]).intervals
+    ((6.2, 10.7),)
+    """
+    current = [(0.0, math.inf)]
+    for w in windows:
+        nxt = []
+        for lo, hi in current:
+            for a, b in w.intervals:
+                l2, h2 = max(lo, a), min(hi, b)
+                if l2 < h2:
+                    nxt.append((l2, h2))
+        current = nxt
+    return GainWindow(tuple(sorted(current)))
+
+
+def choose_sign(
+    windows: dict[int, GainWindow],
+    requested: str = "auto",
+    fits: Callable[[int, GainWindow], bool] | None = None,
+) -> tuple[int, str]:
+    """The feedback sign and why: forced by ``requested``, or the one that can be stabilised.
+
+    ``auto`` keeps the signs whose robust window is not empty (and, when ``fits`` is given, for
+    which ``fits(sign, window)`` holds, e.g. the chosen gain is inside or a settling target can
+    be met); of several, the one with the widest window (largest ``high/low``), negative on a tie.
+
+    Examples
+    --------
+    >>> ws = {-1: GainWindow(()), 1: GainWindow(((6.2, 10.7),))}
+    >>> choose_sign(ws)[0]
+    1
+    """
+    if requested in ("negative", "positive"):
+        sign = -1 if requested == "negative" else 1
+        return sign, f"{requested} feedback as the spec asks"
+    candidates = [s for s in (-1, 1) if not windows[s].empty]
+    if fits is not None:
+        fitting = [s for s in candidates if fits(s, windows[s])]
+        candidates = fitting or candidates
+    if not candidates:
+        return 0, "no gain stabilises the loop with either feedback sign"
+
+    def width(s: int) -> float:
+        lo, hi = windows[s].low, windows[s].high
+        return math.inf if hi == math.inf or lo == 0 else hi / lo
+
+    best = max(candidates, key=lambda s: (width(s), -s))
+    other = -best
+    why = (
+        f"{SIGN_NAMES[other]} feedback: {windows[other].describe()}; "
+        f"{SIGN_NAMES[best]} feedback: {windows[best].describe()}"
+    )
+    return best, f"auto picks {SIGN_NAMES[best]} feedback ({why})"
+
+
+# == margins ====================================================================================
+@dataclass(frozen=True)
+class Margins:
+    """Margins of the chosen loop: python-control's and the distances to the window edges."""
+
+    gain_margin_db: float | None  # python-control stability_margins on -sign·K·L
+    phase_margin_deg: float | None
+    phase_crossover: float | None  # rad/s where the phase crosses -180 deg (gain margin)
+    gain_crossover: float | None  # rad/s where |K L| = 1 (phase margin)
+    upward_db: float | None  # 20 log10(K_high/K): gain increase left before instability
+    downward_db: float | None  # 20 log10(K/K_low): gain decrease left before instability
+
+    def to_json(self) -> dict:
+        return {k: _finite(v) for k, v in self.__dict__.items()}
+
+
+def loop_margins(
+    L: TransferFunction, gain: float, sign: int, window: GainWindow | None = None
+) -> Margins:
+    """Gain and phase margins of ``gain·L`` with feedback ``sign``.
+
+    With open-loop unstable poles the classical gain margin is ambiguous, so the window edges
+    (exact, :func:`gain_window`) are reported too.
+
+    Examples
+    --------
+    >>> m = loop_margins(TransferFunction((2.0,), (1.0, 1.0, 0.0)), 1.0, -1)
+    >>> round(m.phase_margin_deg, 2), round(m.gain_crossover, 4)
+    (38.67, 1.2496)
+    """
+    import control
+
+    loop = (L * (-sign * gain)).to_control()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        gm, pm, _sm, wpc, wgc, _wms = control.stability_margins(loop)
+    gm_db = 20 * math.log10(gm) if gm is not None and np.isfinite(gm) and gm > 0 else None
+    window = window if window is not None else gain_window(L, sign)
+    interval = window.interval_of(gain)
+    up = down = None
+    if interval is not None:
+        up = _db(interval[1] / gain) if interval[1] < math.inf else math.inf
+        down = _db(gain / interval[0]) if interval[0] > 0 else math.inf
+    return Margins(gm_db, _or_none(pm), _or_none(wpc), _or_none(wgc), up, down)
+
+
+def crossover_gain(L: TransferFunction, frequency: float) -> float:
+    """The gain ``K`` that puts the gain crossover ``|K L(jw)| = 1`` at ``frequency``.
+
+    Examples
+    --------
+    >>> round(crossover_gain(TransferFunction((1.0,), (1.0, 0.0)), 5.0), 9)
+    5.0
+    """
+    return 1.0 / abs(L(1j * frequency))
+
+
+def reference_gain(kp: float, sign: int) -> float:
+    """``F`` that makes the measured output equal the reference at DC (UNMdP eq. 5.15-5.18).
+
+    The outer error is ``e = F r + sign·y_m`` and ``y_m = kp e`` at DC, so ``y_m = r`` needs
+    ``F = (1 - sign kp)/kp``; with an integrator (``kp`` infinite) ``F = -sign`` (eq. 6.36).
+
+    Examples
+    --------
+    >>> round(reference_gain(-67.78, +1), 4), reference_gain(math.inf, +1)
+    (-1.0148, -1.0)
+    """
+    if math.isinf(kp):
+        return float(-sign)
+    if kp == 0:
+        raise DesignError(
+            "the outer loop has zero DC gain: no reference gain F can reach the reference"
+        )
+    return (1 - sign * kp) / kp
+
+
+# == helpers ====================================================================================
+def _check_sign(sign: int) -> None:
+    if sign not in (-1, 1):
+        raise ValueError(f"feedback sign must be -1 or +1, got {sign!r}")
+
+
+def _boundary_gains(L: TransferFunction, sign: int) -> list[float]:
+    """Candidate window edges: imaginary-axis crossings and the degree drop of the characteristic."""
+    num, den = np.asarray(L.num, float), np.asarray(L.den, float)
+
+    # p(jw) = sum c_k (jw)^k -> complex coefficients in w
+    def on_axis(p: np.ndarray) -> np.ndarray:
+        k = np.arange(len(p) - 1, -1, -1)
+        return p * (1j**k)
+
+    dj, nj = on_axis(den), on_axis(num)
+    im = np.polysub(np.polymul(dj.imag, nj.real), np.polymul(dj.real, nj.imag))
+    out = []
+    scale = (
+        max(1.0, *(abs(r) for r in np.roots(den)), *(abs(r) for r in np.roots(num)))
+        if len(den) > 1
+        else 1.0
+    )
+    roots = np.roots(np.trim_zeros(im, "f")) if np.any(im != 0) else np.array([])
+    for w in [0.0, *roots]:
+        w = complex(w)
+        if abs(w.imag) > 1e-7 * max(scale, abs(w)) or w.real < -1e-9 * scale:
+            continue
+        s = 1j * abs(w.real)
+        n = np.polyval(num, s)
+        if abs(n) == 0:
+            continue
+        k = np.polyval(den, s) / (sign * n)
+        if abs(k.imag) <= 1e-6 * max(1.0, abs(k)) and k.real > 0 and math.isfinite(k.real):
+            out.append(float(k.real))
+    if len(num) == len(den):  # the leading coefficient vanishes: a root escapes to infinity
+        k = den[0] / (sign * num[0])
+        if k > 0:
+            out.append(float(k))
+    out.sort()
+    merged: list[float] = []
+    for k in out:
+        if not merged or k > merged[-1] * (1 + 1e-9):
+            merged.append(k)
+    return merged
+
+
+def _probe_inside(lo: float, hi: float) -> float:
+    if lo == 0:
+        return hi / 2 if hi < math.inf else 1.0
+    if hi == math.inf:
+        return lo * 2
+    return math.sqrt(lo * hi)
+
+
+def _polish(L: TransferFunction, sign: int, edge: float, inside: float) -> float:
+    """Refine a window edge by bisection on the largest real part of the closed-loop roots."""
+    if edge == 0.0 or edge == math.inf:
+        return edge
+    from scipy.optimize import brentq
+
+    def f(k: float) -> float:
+        return float(np.max(np.roots(characteristic(L, k, sign)).real))
+
+    outside = edge * (1.001 if edge > inside else 0.999)
+    try:
+        if f(inside) < 0 < f(outside):
+            return float(
+                brentq(f, min(inside, outside), max(inside, outside), xtol=1e-13 * edge, rtol=1e-13)
+            )
+    except ValueError:
+        pass
+    return edge
+
+
+def _db(x: float) -> float:
+    return math.inf if x == math.inf else (20 * math.log10(x) if x > 0 else -math.inf)
+
+
+def _db_str(x: float) -> str:
+    return "inf" if x == math.inf else f"{_db(x):.4g}"
+
+
+def _num(x: float) -> str:
+    return "inf" if x == math.inf else f"{x:.5g}"
+
+
+def _finite(x):
+    return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else x
+
+
+def _or_none(x) -> float | None:
+    return float(x) if x is not None and np.isfinite(x) else None
