@@ -34,7 +34,9 @@ def maglev() -> list[str]:
 
 def timed(cmd: list[str], env: dict) -> float:
     start = time.perf_counter()
-    subprocess.run(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
+    subprocess.run(
+        cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True
+    )
     return time.perf_counter() - start
 
 
@@ -62,7 +64,9 @@ def main() -> int:
             budget = BUDGET.get(name)
             flag = "" if budget is None else ("ok" if med <= budget else "OVER")
             worst |= flag == "OVER"
-            print(f"{name:<20} {med:9.3f} {min(times):7.3f} {'' if budget is None else budget:>7}  {flag}")
+            print(
+                f"{name:<20} {med:9.3f} {min(times):7.3f} {'' if budget is None else budget:>7}  {flag}"
+            )
     return 0
 
 

@@ -23,7 +23,9 @@ def is_stable(poles, dt: float | None = None, margin: float = 1e-9) -> bool:
     return bool(np.all(np.abs(poles) < 1 - margin))
 
 
-def step_figures(sys, settling_band: float = 0.02, t_end: float | None = None) -> StepFigures | None:
+def step_figures(
+    sys, settling_band: float = 0.02, t_end: float | None = None
+) -> StepFigures | None:
     """Step-response figures of a stable python-control system (``None`` when unstable).
 
     ``sys`` is anything python-control's ``step_info`` accepts (tf or ss, continuous or discrete).

@@ -114,7 +114,9 @@ class TransferFunction:
     def monic(self) -> TransferFunction:
         """Same function with ``den[0] == 1``."""
         d0 = self.den[0]
-        return TransferFunction(tuple(c / d0 for c in self.num), tuple(c / d0 for c in self.den), self.dt)
+        return TransferFunction(
+            tuple(c / d0 for c in self.num), tuple(c / d0 for c in self.den), self.dt
+        )
 
     def __neg__(self) -> TransferFunction:
         return TransferFunction(tuple(-c for c in self.num), self.den, self.dt)
@@ -123,7 +125,9 @@ class TransferFunction:
         if isinstance(other, TransferFunction):
             if other.dt != self.dt:
                 raise ValueError("cannot multiply systems with different sample times")
-            return TransferFunction(np.polymul(self.num, other.num), np.polymul(self.den, other.den), self.dt)
+            return TransferFunction(
+                np.polymul(self.num, other.num), np.polymul(self.den, other.den), self.dt
+            )
         return TransferFunction(tuple(c * float(other) for c in self.num), self.den, self.dt)
 
     __rmul__ = __mul__
@@ -148,10 +152,19 @@ class StateSpace:
     dt: float | None = None
 
     def __post_init__(self) -> None:
-        A, B, C, D = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (self.A, self.B, self.C, self.D))
+        A, B, C, D = (
+            np.atleast_2d(np.asarray(m, dtype=float)) for m in (self.A, self.B, self.C, self.D)
+        )
         n = A.shape[0]
-        if A.shape != (n, n) or B.shape[0] != n or C.shape[1] != n or D.shape != (C.shape[0], B.shape[1]):
-            raise ValueError(f"inconsistent state-space shapes A{A.shape} B{B.shape} C{C.shape} D{D.shape}")
+        if (
+            A.shape != (n, n)
+            or B.shape[0] != n
+            or C.shape[1] != n
+            or D.shape != (C.shape[0], B.shape[1])
+        ):
+            raise ValueError(
+                f"inconsistent state-space shapes A{A.shape} B{B.shape} C{C.shape} D{D.shape}"
+            )
         for name, m in zip("ABCD", (A, B, C, D), strict=True):
             object.__setattr__(self, name, tuple(tuple(float(v) for v in row) for row in m))
 
@@ -175,7 +188,13 @@ class StateSpace:
         import control
 
         A, B, C, D = self.arrays()
-        sys = control.ss(A, B[:, [input]], C[[output], :], D[[output], [input]], 0 if self.dt is None else self.dt)
+        sys = control.ss(
+            A,
+            B[:, [input]],
+            C[[output], :],
+            D[[output], [input]],
+            0 if self.dt is None else self.dt,
+        )
         return TransferFunction.from_control(control.ss2tf(sys))
 
 

@@ -32,6 +32,7 @@ class DesignRun:
     nominal: PlantPoint
     cases: tuple[CaseResult, ...]
     designs: dict[str, DesignResult | DesignError]
+    circuits: object | None = None  # maglev_design.circuits.realize.CircuitsResult (spec.circuits)
 
 
 def run(spec: Spec, only: tuple[str, ...] = ()) -> DesignRun:
@@ -42,7 +43,9 @@ def run(spec: Spec, only: tuple[str, ...] = ()) -> DesignRun:
     """
     builder = PlantBuilder(spec)
     nominal = builder.at()
-    cases = tuple(CaseResult(c.name, dict(c.parameters), builder.at(dict(c.parameters))) for c in spec.cases)
+    cases = tuple(
+        CaseResult(c.name, dict(c.parameters), builder.at(dict(c.parameters))) for c in spec.cases
+    )
     designs: dict[str, DesignResult | DesignError] = {}
     for ds in spec.designs:
         if only and ds.name not in only:
@@ -54,4 +57,10 @@ def run(spec: Spec, only: tuple[str, ...] = ()) -> DesignRun:
         except DesignError as exc:
             exc.design = ds.name
             designs[ds.name] = exc
-    return DesignRun(spec, builder.symbolic, nominal, cases, designs)
+    circuits = None
+    if spec.circuits is not None:  # analog stages fed by the computed designs (docs/circuits.md)
+        from maglev_design.circuits.realize import realize_circuits
+
+        computed = {n: d.to_json() for n, d in designs.items() if not isinstance(d, DesignError)}
+        circuits = realize_circuits(spec.circuits, dict(nominal.values), computed)
+    return DesignRun(spec, builder.symbolic, nominal, cases, designs, circuits)

@@ -626,12 +626,6 @@ def test_cli_writes_and_lists_files(tmp_path, docs, monkeypatch, capsys):
     assert rc == 2 and "not a C identifier" in capsys.readouterr().err
 
 
-def test_zz_report_measured_errors():
-    """Prints the measured maxima (run with -s); always passes."""
-    for key, value in sorted(MEASURED.items()):
-        print(f"max relative error {key}: {value:.3g}")
-
-
 def test_cli_refuses_a_breaking_precision(tmp_path, monkeypatch, capsys):
     from maglev_design.cli import design as command
 
@@ -646,6 +640,9 @@ def test_cli_refuses_a_breaking_precision(tmp_path, monkeypatch, capsys):
         },
     }
     monkeypatch.setattr(command, "compute_document", lambda *a: doc)
+    monkeypatch.setenv(
+        "MAGLEV_CACHE_DIR", str(tmp_path / "cache")
+    )  # keep the fake out of the session cache
     rc = command.main(
         ROOT / "specs" / "inteco_mls.yaml",
         (),

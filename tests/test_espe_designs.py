@@ -55,7 +55,9 @@ def test_pd_matches_the_thesis(doc):
     assert t["zeta"] == pytest.approx(0.0709, abs=5e-5)  # ESPE ch. 3.2.2
     assert t["wn"] == pytest.approx(92.75, abs=0.01)
     upper = max(_c(t["poles"]), key=lambda c: c.imag)
-    assert upper.real == pytest.approx(-6.57, abs=0.005) and upper.imag == pytest.approx(92.52, abs=0.005)
+    assert upper.real == pytest.approx(-6.57, abs=0.005) and upper.imag == pytest.approx(
+        92.52, abs=0.005
+    )
     g = d["gains"]
     assert g["zeros"][0][0] == pytest.approx(-19.377, abs=5e-4)
     assert g["K_root_locus"] == pytest.approx(1.9668, abs=5e-5)
@@ -102,7 +104,9 @@ def test_pid_matches_the_thesis(doc):
     assert be["num"] == pytest.approx([kp + ki * T + kd / T, -kp - 2 * kd / T, kd / T])
     tu = next(z for z in d["discrete"] if z["method"] == "tustin")
     # Ec. 2.34 closed form of the Tustin PID: (kp + ki T/2 + 2kd/T) ... over (z^2 - 1)
-    assert tu["num"] == pytest.approx([kp + ki * T / 2 + 2 * kd / T, ki * T - 4 * kd / T, -kp + ki * T / 2 + 2 * kd / T])
+    assert tu["num"] == pytest.approx(
+        [kp + ki * T / 2 + 2 * kd / T, ki * T - 4 * kd / T, -kp + ki * T / 2 + 2 * kd / T]
+    )
     assert tu["den"] == pytest.approx([1.0, 0.0, -1.0])
 
 
@@ -110,7 +114,9 @@ def test_pid_z_matches_the_thesis(doc):
     d = doc["designs"]["pid_z"]
     assert d["kind"] == "pid" and d["plane"] == "z"
     upper = max(_c(d["target"]["poles"]), key=lambda c: c.imag)
-    assert upper.real == pytest.approx(0.9903, abs=5e-5) and upper.imag == pytest.approx(0.1272, abs=5e-5)
+    assert upper.real == pytest.approx(0.9903, abs=5e-5) and upper.imag == pytest.approx(
+        0.1272, abs=5e-5
+    )
     zeros = sorted(z[0] for z in d["gains"]["zeros"])
     assert zeros == pytest.approx([0.9902, 0.9984], abs=5e-5)  # ch. 3.3
     assert d["gains"]["K"] == pytest.approx(3498.9, abs=0.05)
@@ -154,8 +160,11 @@ def test_angle_and_magnitude_criteria_at_the_target(doc, name):
 
 def test_state_feedback_gains_at_every_sample_time(doc):
     # ESPE ch. 3.4 / annex D
-    ref = {1e-3: ([-1321.4, -10.0, 2.2], -1266.9), 2e-3: ([-1220.2, -9.9, 2.3], -1162.9),
-           5e-3: ([-929.02, -8.957, 2.55], -866.35)}
+    ref = {
+        1e-3: ([-1321.4, -10.0, 2.2], -1266.9),
+        2e-3: ([-1220.2, -9.9, 2.3], -1162.9),
+        5e-3: ([-929.02, -8.957, 2.55], -866.35),
+    }
     sweep = doc["designs"]["state_feedback"]["per_sample_time"]
     assert [s["dt"] for s in sweep] == list(ref)
     for s in sweep:
@@ -172,12 +181,17 @@ def test_state_feedback_closed_loop_poles_are_the_mapped_targets(doc):
 
     d = doc["designs"]["state_feedback"]
     lm = doc["linear_model"]
-    sysd = control.c2d(control.ss(lm["A"], lm["B"], lm["C"], lm["D"]), d["state_feedback"]["dt"], "zoh")
+    sysd = control.c2d(
+        control.ss(lm["A"], lm["B"], lm["C"], lm["D"]), d["state_feedback"]["dt"], "zoh"
+    )
     K = np.atleast_2d(d["state_feedback"]["K"])
     poles = np.linalg.eigvals(sysd.A - sysd.B @ K)
     zeta, wn, T = d["target"]["zeta"], d["target"]["wn"], d["state_feedback"]["dt"]
-    s = [complex(-zeta * wn, wn * math.sqrt(1 - zeta**2)), complex(-zeta * wn, -wn * math.sqrt(1 - zeta**2)),
-         -10 * zeta * wn]
+    s = [
+        complex(-zeta * wn, wn * math.sqrt(1 - zeta**2)),
+        complex(-zeta * wn, -wn * math.sqrt(1 - zeta**2)),
+        -10 * zeta * wn,
+    ]
     wanted = sorted(np.exp(np.array(s) * T), key=lambda c: (c.real, c.imag))
     assert sorted(poles, key=lambda c: (c.real, c.imag)) == pytest.approx(wanted, abs=1e-9)
 
@@ -210,9 +224,22 @@ def test_changing_a_target_gives_a_consistent_new_design():
 def test_p_and_pi_are_explained_with_exit_1(kind, tmp_path):
     env = {"MAGLEV_CACHE_DIR": str(tmp_path), "PATH": ""}
     proc = subprocess.run(
-        [sys.executable, "-m", "maglev_design", "design", str(SPEC), "--json",
-         "--set", f"designs.{kind}.kind={kind}", "--design", kind],
-        capture_output=True, text=True, env=env, timeout=120,
+        [
+            sys.executable,
+            "-m",
+            "maglev_design",
+            "design",
+            str(SPEC),
+            "--json",
+            "--set",
+            f"designs.{kind}.kind={kind}",
+            "--design",
+            kind,
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
     )
     assert proc.returncode == 1, proc.stderr
     doc = json.loads(proc.stdout)
@@ -222,7 +249,9 @@ def test_p_and_pi_are_explained_with_exit_1(kind, tmp_path):
     assert "Traceback" not in proc.stderr
 
 
-@pytest.mark.parametrize(("name", "method"), [("pd", "backward_euler"), ("pid", "backward_euler"), ("pid", "tustin")])
+@pytest.mark.parametrize(
+    ("name", "method"), [("pd", "backward_euler"), ("pid", "backward_euler"), ("pid", "tustin")]
+)
 def test_sampled_loop_of_the_discretised_controllers(doc, name, method):
     """The thesis' 1 ms discretisations, closed around the ZOH plant the MCU really sees.
 

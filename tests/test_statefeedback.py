@@ -438,12 +438,7 @@ def test_separation_principle(plant, dt, form, integral):
         s_ctrl.append(-200)
     ctrl = map_poles_to_z(s_ctrl, dt) if dt else s_ctrl
     obs = map_poles_to_z(s_obs, dt) if dt else s_obs
-    assert (
-        _max_pole_mismatch(
-            [complex(*q) for q in sf["observer_poles"]], obs
-        )
-        < 1e-9
-    )
+    assert _max_pole_mismatch([complex(*q) for q in sf["observer_poles"]], obs) < 1e-9
     # plant + observer-based regulator: controller poles U observer poles
     tol = 1e-6 if dt else 1e-4 * abs(obs[0])
     assert len(res.closed_loop.poles) == 6 + integral

@@ -34,9 +34,19 @@ def _source_fingerprint() -> str:
     return h.hexdigest()
 
 
-def cache_key(spec_path: str, spec_bytes: bytes, overrides: tuple[str, ...], only: tuple[str, ...]) -> str:
-    payload = json.dumps([__version__, _source_fingerprint(), spec_path, hashlib.sha256(spec_bytes).hexdigest(),
-                          list(overrides), list(only)])
+def cache_key(
+    spec_path: str, spec_bytes: bytes, overrides: tuple[str, ...], only: tuple[str, ...]
+) -> str:
+    payload = json.dumps(
+        [
+            __version__,
+            _source_fingerprint(),
+            spec_path,
+            hashlib.sha256(spec_bytes).hexdigest(),
+            list(overrides),
+            list(only),
+        ]
+    )
     return hashlib.sha256(payload.encode()).hexdigest()
 
 

@@ -24,15 +24,24 @@ def err(text: str) -> None:
     sys.stderr.write(text + ("" if text.endswith("\n") else "\n"))
 
 
+def _one_line(text: str) -> str:
+    """Collapse line breaks (a YAML or parser message may carry some) so one problem is one line."""
+    return (
+        " ".join(part.strip() for part in text.splitlines())
+        if "\n" in text or "\r" in text
+        else text
+    )
+
+
 def error_lines(exc: MaglevError) -> list[str]:
     """One line per problem, ``file:line: key: message``."""
     if isinstance(exc, SpecError):
-        return [f"error: {p}" for p in exc.problems]
+        return [_one_line(f"error: {p}") for p in exc.problems]
     if isinstance(exc, ModelError) and exc.file:
         where = exc.file if exc.line is None else f"{exc.file}:{exc.line}"
         key = f" {exc.key}:" if exc.key else ""
-        return [f"error: {where}:{key} {exc}"]
-    return [f"error: {exc}"]
+        return [_one_line(f"error: {where}:{key} {exc}")]
+    return [_one_line(f"error: {exc}")]
 
 
 def run_command(body: Callable[[], int]) -> int:

@@ -24,26 +24,127 @@ def compute_document(spec_path: Path, overrides: tuple[str, ...], only: tuple[st
     return build_document(run(spec, only), overrides)
 
 
-def main(spec_path: Path, overrides: tuple[str, ...], *, json: bool, symbolic: bool,
-         only: tuple[str, ...], use_cache: bool) -> int:
+def c_export_paths(
+    emit_c: Path | None, out_dir: Path | None, default_header: str
+) -> tuple[Path, Path]:
+    """Where ``--emit-c OUT.h`` / ``--out DIR`` put the header and its ``.c``."""
+    header = Path(emit_c) if emit_c is not None else Path(default_header)
+    if out_dir is not None and not header.is_absolute():
+        header = Path(out_dir) / header
+    return header, header.with_suffix(".c")
+
+
+def write_c_export(
+    doc: dict, emit_c: Path | None, out_dir: Path | None, precision: str, prefix: str | None
+):
+    """Generate (all or nothing) and write the C files; returns ``(export, {name: path})``."""
+    from maglev_design.emit.c_header import default_prefix
+    from maglev_design.emit.c_header import emit_c as generate
+    from maglev_design.errors import UsageError
+
+    chosen = prefix if prefix is not None else default_prefix(doc)
+    header, source = c_export_paths(emit_c, out_dir, f"{chosen}.h")
+    if header.suffix != ".h":
+        raise UsageError(f"--emit-c {emit_c}: the header name must end in .h")
+    export = generate(
+        doc, header=header.name, precision=precision, prefix=prefix
+    )  # raises before writing
+    paths = {header.name: header, source.name: source}
+    try:
+        header.parent.mkdir(parents=True, exist_ok=True)
+        for name, text in export.files.items():
+            paths[name].write_text(text, encoding="utf-8", newline="\n")
+    except OSError as exc:
+        raise UsageError(f"cannot write {header}: {exc.strerror or exc}") from None
+    return export, {name: str(path) for name, path in paths.items()}
+
+
+def write_circuit_files(doc: dict, bom: Path | None, out_dir: Path | None) -> list[str]:
+    """``--bom PATH.csv`` (component list) and, with ``--out DIR``, one ngspice netlist per stage."""
+    from maglev_design.errors import UsageError
+
+    written = []
+    try:
+        if bom is not None:
+            from maglev_design.emit.components import bom_csv
+
+            Path(bom).parent.mkdir(parents=True, exist_ok=True)
+            Path(bom).write_text(bom_csv(doc), encoding="utf-8", newline="")
+            written.append(str(bom))
+        if out_dir is not None and doc.get("stages"):
+            from maglev_design.emit.components import netlists
+
+            Path(out_dir).mkdir(parents=True, exist_ok=True)
+            for name, text in netlists(doc).items():
+                (Path(out_dir) / name).write_text(text, encoding="utf-8", newline="\n")
+                written.append(str(Path(out_dir) / name))
+    except OSError as exc:
+        raise UsageError(f"cannot write {exc.filename}: {exc.strerror or exc}") from None
+    return written
+
+
+def main(
+    spec_path: Path,
+    overrides: tuple[str, ...],
+    *,
+    json: bool,
+    symbolic: bool,
+    only: tuple[str, ...],
+    use_cache: bool,
+    emit_c: Path | None = None,
+    out_dir: Path | None = None,
+    precision: str = "float",
+    prefix: str | None = None,
+    bom: Path | None = None,
+) -> int:
     def body() -> int:
+        from maglev_design.errors import UsageError
         from maglev_design.spec.load import read_spec_file
 
+        exporting = emit_c is not None or out_dir is not None
+        if not exporting and (precision != "float" or prefix is not None):
+            raise UsageError("--precision and --prefix need --emit-c OUT.h or --out DIR")
         _, data = read_spec_file(spec_path)
         key = cache.cache_key(str(spec_path), data, overrides, only)
         doc = cache.load(key) if use_cache else None
         if doc is None:
             doc = compute_document(spec_path, overrides, only)
             cache.store(key, doc)
+        export = export_error = None
+        if exporting:
+            from maglev_design.emit.c_header import CExportError
+
+            try:
+                export, paths = write_c_export(doc, emit_c, out_dir, precision, prefix)
+                doc = {**doc, "files": export.to_json(paths)}
+            except CExportError as exc:
+                export_error = exc.reason
+                doc = {**doc, "files": [], "error": {**doc.get("error", {}), "files": export_error}}
+        written = write_circuit_files(doc, bom, out_dir)
         if json:
-            out(jsonlib.dumps(doc, indent=2))
+            out(jsonlib.dumps(doc, indent=2, allow_nan=False))
         else:
             from maglev_design.emit.human import render
 
             render(doc, symbolic=symbolic)
+            if export is not None:
+                from maglev_design.emit.c_header import report_lines
+
+                for line in report_lines(export):
+                    out(line)
         failed = doc.get("error", {}).get("designs", {})
         for name, reason in failed.items():
             err(f"design '{name}' cannot be met: {reason}")
-        return IMPOSSIBLE if failed else OK
+        if export is not None:
+            for entry in doc["files"]:
+                err(
+                    f"wrote {entry['path']} ({entry['kind'].replace('_', ' ')}, {entry['precision']}, "
+                    f"{len(export.controllers)} controllers, {len(export.state_feedback)} state-feedback laws)"
+                )
+        for path in written:
+            err(f"wrote {path}")
+        if export_error:
+            err(f"error: C export refused: {export_error}")
+        return IMPOSSIBLE if failed or export_error else OK
 
     return run_command(body)

@@ -13,5 +13,9 @@ def main(kind: str) -> int:
     if kind not in FILES:
         err(f"error: unknown schema {kind!r}; expected one of: {', '.join(FILES)}")
         return INVALID
-    out(resources.files("maglev_design").joinpath("schemas", FILES[kind]).read_text(encoding="utf-8"))
+    out(
+        resources.files("maglev_design")
+        .joinpath("schemas", FILES[kind])
+        .read_text(encoding="utf-8")
+    )
     return OK

@@ -14,8 +14,10 @@ def main(spec_path: Path, overrides: tuple[str, ...]) -> int:
         spec = load_spec(spec_path, overrides)
         kinds = ", ".join(f"{d.name} ({d.kind})" for d in spec.designs) or "none"
         model = "nonlinear model" if spec.model else f"linear plant ({spec.plant.form})"
-        out(f"{spec_path}: ok: {spec.name}: {len(spec.parameters)} parameters, {model}, "
-            f"{len(spec.blocks)} blocks, {len(spec.cases)} cases, designs: {kinds}")
+        out(
+            f"{spec_path}: ok: {spec.name}: {len(spec.parameters)} parameters, {model}, "
+            f"{len(spec.blocks)} blocks, {len(spec.cases)} cases, designs: {kinds}"
+        )
         return OK
 
     code = run_command(body)

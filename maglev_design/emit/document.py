@@ -7,6 +7,8 @@ without bumping ``SCHEMA_VERSION``.  Every number is SI.
 
 from __future__ import annotations
 
+import math
+
 from maglev_design import __version__
 from maglev_design.errors import DesignError
 from maglev_design.lti import TransferFunction, complex_json
@@ -26,7 +28,11 @@ def tf_json(tf: TransferFunction) -> dict:
 
 
 def linear_model_json(lin: LinearModel, symbolic: dict[str, str] | None = None) -> dict:
-    out: dict = {"states": list(lin.states), "inputs": list(lin.inputs), "outputs": list(lin.outputs)}
+    out: dict = {
+        "states": list(lin.states),
+        "inputs": list(lin.inputs),
+        "outputs": list(lin.outputs),
+    }
     if lin.ss is not None:
         out.update({k: [list(r) for r in getattr(lin.ss, k)] for k in "ABCD"})
     else:
@@ -58,6 +64,25 @@ def jsonable(value):
     return value
 
 
+def finite_json(value):
+    """The document with every non-finite float replaced by ``null``: strict JSON has no Infinity.
+
+    Infinite bounds (an unbounded gain range, a real-axis segment to -inf) read as "no limit".
+
+    Examples
+    --------
+    >>> finite_json({"range": [1.0, float("inf")], "n": [2, float("nan")]})
+    {'range': [1.0, None], 'n': [2, None]}
+    """
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: finite_json(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [finite_json(v) for v in value]
+    return value
+
+
 def design_json(result) -> dict:
     if isinstance(result, DesignError):
         error = {"reason": result.reason}
@@ -81,35 +106,63 @@ def build_document(run: DesignRun, overrides: tuple[str, ...] = ()) -> dict:
     if nominal.equilibrium is not None:
         notes += list(nominal.equilibrium.notes)
     for name, d in run.designs.items():
-        if not isinstance(d, DesignError):  # impossible designs are under "error", not repeated here
+        if not isinstance(
+            d, DesignError
+        ):  # impossible designs are under "error", not repeated here
             warnings += [f"design '{name}': {w}" for w in d.warnings]
     doc = {
         "schema_version": SCHEMA_VERSION,
         "tool": {"name": "maglev-design", "version": __version__},
-        "spec": {"name": spec.name, "file": spec.file, "sha256": spec.sha256,
-                 "description": spec.description, "source": spec.source},
+        "spec": {
+            "name": spec.name,
+            "file": spec.file,
+            "sha256": spec.sha256,
+            "description": spec.description,
+            "source": spec.source,
+        },
         "overrides": list(overrides),
         "parameters": {k: float(v) for k, v in nominal.values.items()},
         "units": units,
         "operating_point": dict(nominal.equilibrium.values) if nominal.equilibrium else {},
         "linear_model": linear_model_json(nominal.linear, run.symbolic),
-        "blocks": {name: {**tf_json(tf), **_block_meta(spec, name)} for name, tf in nominal.blocks.items()},
+        "blocks": {
+            name: {**tf_json(tf), **_block_meta(spec, name)} for name, tf in nominal.blocks.items()
+        },
         "cases": [
-            {"name": c.name, "parameters": c.overrides,
-             "operating_point": dict(c.point.equilibrium.values) if c.point.equilibrium else {},
-             "linear_model": linear_model_json(c.point.linear)}
+            {
+                "name": c.name,
+                "parameters": c.overrides,
+                "operating_point": dict(c.point.equilibrium.values) if c.point.equilibrium else {},
+                "linear_model": linear_model_json(c.point.linear),
+            }
             for c in run.cases
         ],
         "designs": {name: design_json(d) for name, d in run.designs.items()},
         "notes": notes,
         "warnings": warnings,
     }
+    if (
+        spec.measurements is not None
+    ):  # lab tables and fits (maglev identify); provenance of used fits
+        from maglev_design.emit.identification import identification_json
+        from maglev_design.identify import identify
+
+        ident = identify(spec)
+        doc["identification"] = identification_json(ident, spec)
+        notes += [u.describe() for u in ident.used]
+    if run.circuits is not None:  # analog realisation and sizing rules (docs/circuits.md)
+        doc.update(run.circuits.to_json())
+        warnings += list(run.circuits.warnings)
     errors = {name: d.reason for name, d in run.designs.items() if isinstance(d, DesignError)}
     if errors:
         doc["error"] = {"designs": errors}
-    return doc
+    return finite_json(doc)
 
 
 def _block_meta(spec, name: str) -> dict:
     block = next(b for b in spec.blocks if b.name == name)
-    return {"description": block.description, "input_unit": block.input_unit, "output_unit": block.output_unit}
+    return {
+        "description": block.description,
+        "input_unit": block.input_unit,
+        "output_unit": block.output_unit,
+    }

@@ -25,7 +25,9 @@ def _q(value: float, unit: str) -> str:
 
 
 def _table(title: str, *columns: str) -> Table:
-    t = Table(title=title, title_justify="left", title_style="bold", header_style="bold", expand=False)
+    t = Table(
+        title=title, title_justify="left", title_style="bold", header_style="bold", expand=False
+    )
     for c in columns:
         t.add_column(c)
     return t
@@ -38,7 +40,9 @@ def _matrix(name: str, rows: list[list[float]]) -> str:
     width = max(len(c) for r in cells for c in r)
     lines = ["  ".join(c.rjust(width) for c in r) for r in cells]
     pad = " " * (len(name) + 3)
-    return "\n".join((f"{name} = [" if i == 0 else pad + "[") + line + "]" for i, line in enumerate(lines))
+    return "\n".join(
+        (f"{name} = [" if i == 0 else pad + "[") + line + "]" for i, line in enumerate(lines)
+    )
 
 
 def render(doc: dict, *, symbolic: bool = False, console: Console | None = None) -> None:
@@ -61,6 +65,10 @@ def render(doc: dict, *, symbolic: bool = False, console: Console | None = None)
     _cases(con, doc, units)
     for name, design in doc.get("designs", {}).items():
         _design(con, name, design)
+    if doc.get("stages") or doc.get("sizing"):
+        from maglev_design.emit.circuits_text import render_circuits
+
+        render_circuits(con, doc, _table)
     for note in doc.get("notes", []):
         con.print(f"note: {note}")
     for w in doc.get("warnings", []):
@@ -78,8 +86,15 @@ def _operating_point(con: Console, doc: dict, units: dict) -> None:
 
 
 def _linear_model(con: Console, lm: dict, symbolic: bool) -> None:
-    con.print("Linear model (states " + ", ".join(lm["states"] or ["-"]) + "; input "
-              + ", ".join(lm["inputs"]) + "; output " + ", ".join(lm["outputs"]) + ")")
+    con.print(
+        "Linear model (states "
+        + ", ".join(lm["states"] or ["-"])
+        + "; input "
+        + ", ".join(lm["inputs"])
+        + "; output "
+        + ", ".join(lm["outputs"])
+        + ")"
+    )
     if lm.get("A"):
         for k in "ABCD":
             con.print(_matrix(k, lm[k]))
@@ -94,8 +109,10 @@ def _linear_model(con: Console, lm: dict, symbolic: bool) -> None:
     con.print(f"poles: {roots_str(lm['poles'])}")
     unstable = [p for p in lm["poles"] if p[0] >= 0]
     if unstable:
-        con.print(f"open loop unstable: {len(unstable)} pole(s) in the right half plane ({roots_str(unstable)}); "
-                  "feedback is required to levitate")
+        con.print(
+            f"open loop unstable: {len(unstable)} pole(s) in the right half plane ({roots_str(unstable)}); "
+            "feedback is required to levitate"
+        )
     else:
         con.print("open loop stable")
     if lm.get("gain_sign", 1) < 0:
@@ -108,7 +125,11 @@ def _blocks(con: Console, blocks: dict) -> None:
         return
     t = _table("Loop blocks", "block", "transfer function", "poles", "units")
     for name, b in blocks.items():
-        unit = f"{b.get('output_unit') or '?'}/{b.get('input_unit') or '?'}" if b.get("input_unit") or b.get("output_unit") else ""
+        unit = (
+            f"{b.get('output_unit') or '?'}/{b.get('input_unit') or '?'}"
+            if b.get("input_unit") or b.get("output_unit")
+            else ""
+        )
         t.add_row(name, tf_str(b["num"], b["den"]), roots_str(b["poles"]), unit)
     con.print(t)
 
@@ -121,7 +142,13 @@ def _cases(con: Console, doc: dict, units: dict) -> None:
         params = ", ".join(f"{k} = {_q(v, units.get(k, ''))}" for k, v in c["parameters"].items())
         op = ", ".join(f"{k} = {_q(v, units.get(k, ''))}" for k, v in c["operating_point"].items())
         lm = c["linear_model"]
-        t.add_row(c["name"], params, op, zpk_str(lm.get("zeros", []), lm["poles"], lm["gain"]), roots_str(lm["poles"]))
+        t.add_row(
+            c["name"],
+            params,
+            op,
+            zpk_str(lm.get("zeros", []), lm["poles"], lm["gain"]),
+            roots_str(lm["poles"]),
+        )
     con.print(t)
 
 
@@ -131,8 +158,11 @@ def _design(con: Console, name: str, d: dict) -> None:
         con.print()
         return
     plane = d.get("plane", "s")
-    var = "z" if plane == "z" else "s"
-    con.print(f"Design {name}  kind {d['kind']}, plane {plane}, {d.get('feedback', 'negative')} feedback", style="bold")
+    var = {"z": "z", "w": "w"}.get(plane, "s")
+    con.print(
+        f"Design {name}  kind {d['kind']}, plane {plane}, {d.get('feedback', 'negative')} feedback",
+        style="bold",
+    )
     target = d.get("target")
     if target:
         parts = []
@@ -165,14 +195,20 @@ def _design(con: Console, name: str, d: dict) -> None:
         _state_feedback(con, sf)
     cl = d.get("closed_loop")
     if cl:
-        con.print(f"closed-loop poles: {roots_str(cl['poles'])} ({'stable' if cl['stable'] else 'UNSTABLE'})")
+        con.print(
+            f"closed-loop poles: {roots_str(cl['poles'])} ({'stable' if cl['stable'] else 'UNSTABLE'})"
+        )
         step = cl.get("step")
         if step:
-            con.print(f"step: overshoot {num(100 * step['overshoot'], 4)} %, settling {num(step['settling_time'], 4)} s, "
-                      f"final value {num(step['steady_state'], 5)}")
+            con.print(
+                f"step: overshoot {num(100 * step['overshoot'], 4)} %, settling {num(step['settling_time'], 4)} s, "
+                f"final value {num(step['steady_state'], 5)}"
+            )
     for z in d.get("discrete", []):
         extra = f", prewarp {num(z['prewarp'])} rad/s" if z.get("prewarp") else ""
-        con.print(f"{z['method']} (T = {_q(z['dt'], 's')}{extra}): C(z) = {tf_str(z['num'], z['den'], 'z', 6)}")
+        con.print(
+            f"{z['method']} (T = {_q(z['dt'], 's')}{extra}): C(z) = {tf_str(z['num'], z['den'], 'z', 6)}"
+        )
         con.print(f"    {z['difference_equation']}")
     for note in d.get("notes", []):
         con.print(f"note: {note}")
@@ -182,16 +218,24 @@ def _design(con: Console, name: str, d: dict) -> None:
 def _state_feedback(con: Console, sf: dict) -> None:
     names = sf.get("states") or [f"x{i + 1}" for i in range(len(sf["K"]))]
     k = sf["K"][0] if sf["K"] and isinstance(sf["K"][0], list) else sf["K"]
-    con.print("K = [" + ", ".join(f"{n}: {num(v, 5)}" for n, v in zip(names, k, strict=False)) + "]"
-              + (f"  (T = {_q(sf['dt'], 's')})" if sf.get("dt") else ""))
+    con.print(
+        "K = ["
+        + ", ".join(f"{n}: {num(v, 5)}" for n, v in zip(names, k, strict=False))
+        + "]"
+        + (f"  (T = {_q(sf['dt'], 's')})" if sf.get("dt") else "")
+    )
     for key in ("Nbar", "Nu", "Ki"):
         if key in sf and sf[key] is not None:
             v = sf[key]
-            con.print(f"{key} = {num(v, 6) if not isinstance(v, list) else ', '.join(num(x, 6) for x in v)}")
+            con.print(
+                f"{key} = {num(v, 6) if not isinstance(v, list) else ', '.join(num(x, 6) for x in v)}"
+            )
     if sf.get("Nx") is not None:
         con.print("Nx = [" + ", ".join(num(v, 5) for v in sf["Nx"]) + "]")
     if sf.get("L") is not None:
-        con.print("L = [" + ", ".join(num(v[0] if isinstance(v, list) else v, 5) for v in sf["L"]) + "]")
+        con.print(
+            "L = [" + ", ".join(num(v[0] if isinstance(v, list) else v, 5) for v in sf["L"]) + "]"
+        )
 
 
 __all__ = ["render", "complex_str", "poly_str"]

@@ -31,7 +31,11 @@ def roots_str(roots, digits: int = 5) -> str:
     for r in roots:
         re_, im = (r[0], r[1]) if isinstance(r, (list, tuple)) else (r.real, r.imag)
         if abs(im) > 1e-12 * max(1.0, abs(re_)):
-            if any(abs(s[0] - re_) <= 1e-9 * max(1, abs(re_)) and abs(s[1] + im) <= 1e-9 * max(1, abs(im)) for s in seen):
+            if any(
+                abs(s[0] - re_) <= 1e-9 * max(1, abs(re_))
+                and abs(s[1] + im) <= 1e-9 * max(1, abs(im))
+                for s in seen
+            ):
                 continue
             seen.append((re_, im))
             parts.append(f"{num(re_, digits)} ± j{num(abs(im), digits)}")
@@ -76,8 +80,17 @@ def factor_str(roots, var: str = "s", digits: int = 4) -> str:
         if i in used:
             continue
         if abs(im) > 1e-12 * max(1.0, abs(re_)):
-            j = next((k for k in range(len(rs)) if k not in used and k != i and abs(rs[k][0] - re_) <= 1e-9 * max(1, abs(re_))
-                      and abs(rs[k][1] + im) <= 1e-9 * max(1, abs(im))), None)
+            j = next(
+                (
+                    k
+                    for k in range(len(rs))
+                    if k not in used
+                    and k != i
+                    and abs(rs[k][0] - re_) <= 1e-9 * max(1, abs(re_))
+                    and abs(rs[k][1] + im) <= 1e-9 * max(1, abs(im))
+                ),
+                None,
+            )
             if j is not None:
                 used.update((i, j))
                 parts.append(f"({poly_str([1.0, -2 * re_, re_ * re_ + im * im], var, digits)})")
@@ -98,7 +111,9 @@ def zpk_str(zeros, poles, gain: float, var: str = "s", digits: int = 4) -> str:
     bottom = factor_str(poles, var, digits)
     if bottom == "1":
         return top
-    single = bottom == var or (bottom.startswith("(") and bottom.endswith(")") and ")(" not in bottom)
+    single = bottom == var or (
+        bottom.startswith("(") and bottom.endswith(")") and ")(" not in bottom
+    )
     return f"{top} / {bottom}" if single else f"{top} / ({bottom})"
 
 

@@ -20,8 +20,12 @@ class Equilibrium:
 
 
 def solve_equilibrium(
-    sym: SymbolicModel, model: NonlinearModel, op: OperatingPoint, constants: dict[str, float],
-    file: str = "", line_of=lambda *p: None,
+    sym: SymbolicModel,
+    model: NonlinearModel,
+    op: OperatingPoint,
+    constants: dict[str, float],
+    file: str = "",
+    line_of=lambda *p: None,
 ) -> Equilibrium:
     """Solve ``f(x, u) = 0`` for ``op.solve`` with ``op.fixed`` and the constants substituted.
 
@@ -36,45 +40,93 @@ def solve_equilibrium(
         try:
             fixed[name] = expr.evaluate(constants)
         except ValueError as exc:
-            raise ModelError(str(exc), key=f"operating_point.fix.{name}", file=file,
-                             line=line_of("operating_point", "fix", name)) from None
+            raise ModelError(
+                str(exc),
+                key=f"operating_point.fix.{name}",
+                file=file,
+                line=line_of("operating_point", "fix", name),
+            ) from None
     signals = sym.signals
     subs = {**numbers, **{signals[k]: v for k, v in fixed.items()}}
     unknowns = [signals[n] for n in op.solve]
     equations = []
     for state, f in zip(model.states, sym.f, strict=True):
         e = f.subs(subs)
+        where = dict(
+            key=f"model.dynamics.{state.name}",
+            file=file,
+            line=line_of("model", "dynamics", state.name),
+        )
+        if e.has(sympy.zoo, sympy.oo, -sympy.oo, sympy.nan):
+            raise ModelError(
+                f"d{state.name}/dt is not finite at the fixed values and parameters "
+                "(a division by zero there?)",
+                **where,
+            )
         if e.free_symbols:
             equations.append(e)
-        elif abs(complex(e)) > 1e-9:
+            continue
+        # the residual of a fixed equilibrium, relative to the size of the terms that cancel
+        scale = max(
+            (abs(complex(t.subs(subs))) for t in sympy.Add.make_args(sympy.expand(f))), default=0.0
+        )
+        value = complex(e)
+        if abs(value) > 1e-9 * max(1.0, scale):
+            shown = (
+                f"{value.real:.6g}"
+                if abs(value.imag) <= 1e-12 * abs(value)
+                else f"{value:.6g} (not real)"
+            )
             raise ModelError(
-                f"no equilibrium: d{state.name}/dt = {float(sympy.re(e)):.6g} at the fixed values, not 0",
-                key=f"model.dynamics.{state.name}", file=file, line=line_of("model", "dynamics", state.name))
-    bounds = _bounds(model, constants)
+                f"no equilibrium: d{state.name}/dt = {shown} at the fixed values, not 0", **where
+            )
+    bounds = _bounds(model, constants, file, line_of)
     roots = _roots(equations, unknowns, op, sympy) if unknowns else [{}]
     feasible = [r for r in roots if all(_within(bounds.get(n), v) for n, v in r.items())]
     where = "operating_point.solve"
     if not roots:
-        raise ModelError(f"no equilibrium: f(x, u) = 0 has no real solution for {', '.join(op.solve)}",
-                         key=where, file=file, line=line_of("operating_point", "solve"))
+        raise ModelError(
+            f"no equilibrium: f(x, u) = 0 has no real solution for {', '.join(op.solve)}",
+            key=where,
+            file=file,
+            line=line_of("operating_point", "solve"),
+        )
     if not feasible:
         shown = "; ".join(", ".join(f"{k} = {v:.6g}" for k, v in r.items()) for r in roots[:4])
-        raise ModelError(f"no equilibrium inside the bounds (min/max of the states and inputs); roots: {shown}",
-                         key=where, file=file, line=line_of("operating_point", "solve"))
+        raise ModelError(
+            f"no equilibrium inside the bounds (min/max of the states and inputs); roots: {shown}",
+            key=where,
+            file=file,
+            line=line_of("operating_point", "solve"),
+        )
     notes = []
     if len(roots) > 1:
         chosen = ", ".join(f"{k} = {v:.6g}" for k, v in feasible[0].items())
-        notes.append(f"{len(roots)} equilibria found, {len(feasible)} inside the bounds; using {chosen}")
+        notes.append(
+            f"{len(roots)} equilibria found, {len(feasible)} inside the bounds; using {chosen}"
+        )
     values = {**fixed, **feasible[0]}
     return Equilibrium({n: values[n] for n in signals}, tuple(op.solve), tuple(notes))
 
 
-def _bounds(model: NonlinearModel, constants: dict[str, float]) -> dict[str, tuple[float, float]]:
+def _bounds(
+    model: NonlinearModel, constants: dict[str, float], file: str = "", line_of=lambda *p: None
+) -> dict[str, tuple[float, float]]:
     out = {}
     for s in model.states + model.inputs:
-        lo = s.minimum.evaluate(constants) if s.minimum is not None else -math.inf
-        hi = s.maximum.evaluate(constants) if s.maximum is not None else math.inf
-        out[s.name] = (lo, hi)
+        section = "states" if s in model.states else "inputs"
+        limits = []
+        for key, expr, default in (("min", s.minimum, -math.inf), ("max", s.maximum, math.inf)):
+            try:
+                limits.append(expr.evaluate(constants) if expr is not None else default)
+            except ValueError as exc:  # ExpressionError: division by zero, log of a negative, ...
+                raise ModelError(
+                    f"cannot evaluate: {exc}",
+                    key=f"model.{section}.{s.name}.{key}",
+                    file=file,
+                    line=line_of("model", section, s.name, key),
+                ) from None
+        out[s.name] = (limits[0], limits[1])
     return out
 
 
@@ -85,18 +137,25 @@ def _within(bound, value: float) -> bool:
 def _roots(equations, unknowns, op: OperatingPoint, sympy) -> list[dict[str, float]]:
     """Real roots by ``sympy.solve``; numerical ``nsolve`` from the guesses when that fails."""
     if not equations:
-        raise ModelError(f"the equilibrium does not determine {', '.join(map(str, unknowns))} "
-                         "(every equation holds whatever their values)", key="operating_point.solve")
+        raise ModelError(
+            f"the equilibrium does not determine {', '.join(map(str, unknowns))} "
+            "(every equation holds whatever their values)",
+            key="operating_point.solve",
+        )
     try:
-        found = sympy.solve(equations, unknowns, dict=True)
-    except (NotImplementedError, ValueError, TypeError):
+        # rational=False: converting the float parameters to exact rationals can make sympy run for
+        # minutes on a plain exponential system (x1 and x3 of the ESPE model solved together)
+        found = sympy.solve(equations, unknowns, dict=True, rational=False)
+    except Exception:  # NotImplementedError, mpmath NoConvergence, ...: try nsolve
         found = None
     roots = []
     if found:
         for sol in found:
             if set(sol) != set(unknowns):
-                raise ModelError(f"the equilibrium does not determine {', '.join(str(u) for u in unknowns if u not in sol)}",
-                                 key="operating_point.solve")
+                raise ModelError(
+                    f"the equilibrium does not determine {', '.join(str(u) for u in unknowns if u not in sol)}",
+                    key="operating_point.solve",
+                )
             try:
                 values = {str(k): complex(v.evalf()) for k, v in sol.items()}
             except TypeError:
@@ -108,6 +167,6 @@ def _roots(equations, unknowns, op: OperatingPoint, sympy) -> list[dict[str, flo
     start = [guess.get(str(u), 1.0) for u in unknowns]
     try:
         sol = sympy.nsolve(equations, unknowns, start, dict=True)
-    except (ValueError, ZeroDivisionError, TypeError):
+    except Exception:  # any failure of the numerical fallback means "no root found"
         return []
     return [{str(k): float(sympy.re(v)) for k, v in s.items()} for s in sol]

@@ -75,8 +75,14 @@ def _index(letter: str, i: int, j: int, rows: int, cols: int) -> str:
     return f"{i + 1}{j + 1}"
 
 
-def linearize(sym: SymbolicModel, jac, point: dict[str, float], constants: dict[str, float],
-              names: tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]], symbolic: dict[str, str]) -> LinearModel:
+def linearize(
+    sym: SymbolicModel,
+    jac,
+    point: dict[str, float],
+    constants: dict[str, float],
+    names: tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]],
+    symbolic: dict[str, str],
+) -> LinearModel:
     """Evaluate the Jacobians at ``point`` (states and inputs) with ``constants`` substituted."""
     subs = {s: constants[k] for k, s in sym.parameters.items() if k in constants}
     subs.update({s: point[k] for k, s in sym.signals.items()})
@@ -85,19 +91,28 @@ def linearize(sym: SymbolicModel, jac, point: dict[str, float], constants: dict[
         try:
             arr = np.array(M.subs(subs).evalf(), dtype=complex)
         except (TypeError, ValueError):
-            raise ModelError(f"the Jacobian {letter} does not evaluate to numbers at the operating point",
-                             key="model.dynamics") from None
+            raise ModelError(
+                f"the Jacobian {letter} does not evaluate to numbers at the operating point",
+                key="model.dynamics",
+            ) from None
         if not np.all(np.isfinite(arr)) or np.any(np.abs(arr.imag) > 1e-12):
-            raise ModelError(f"the Jacobian {letter} is not finite and real at the operating point "
-                             f"(a division by zero or a log/sqrt of a negative value there?)", key="model.dynamics")
+            raise ModelError(
+                f"the Jacobian {letter} is not finite and real at the operating point "
+                f"(a division by zero or a log/sqrt of a negative value there?)",
+                key="model.dynamics",
+            )
         mats.append(arr.real.reshape(M.shape))
     A, B, C, D = (_clean(m) for m in mats)
     if not np.any(B):
-        raise ModelError("degenerate model: the inputs do not act on the states at the operating point (B = 0)",
-                         key="model.dynamics")
+        raise ModelError(
+            "degenerate model: the inputs do not act on the states at the operating point (B = 0)",
+            key="model.dynamics",
+        )
     if not np.any(C) and not np.any(D):
-        raise ModelError("degenerate model: the outputs do not depend on the states or inputs (C = D = 0)",
-                         key="model.outputs")
+        raise ModelError(
+            "degenerate model: the outputs do not depend on the states or inputs (C = D = 0)",
+            key="model.outputs",
+        )
     ss = StateSpace(A, B, C, D)
     return LinearModel(*names, ss, transfer_function(ss), symbolic)
 
@@ -132,8 +147,10 @@ def transfer_function(ss: StateSpace, output: int = 0, input: int = 0) -> Transf
     den_c = [float(c) for c in sympy.Poly(sympy.expand(den), s).all_coeffs()]
     num_c = _drop_negligible(num_c, den_c)
     if all(c == 0 for c in num_c):
-        raise ModelError("degenerate model: the transfer function from the input to the output is zero",
-                         key="model")
+        raise ModelError(
+            "degenerate model: the transfer function from the input to the output is zero",
+            key="model",
+        )
     return TransferFunction(num_c, den_c)
 
 
@@ -153,7 +170,9 @@ def _drop_negligible(num: list[float], den: list[float]) -> list[float]:
 def linear_plant_model(plant, constants: dict[str, float]) -> LinearModel:
     """A :class:`LinearModel` from a ``plant`` section given directly (tf, zpk or ss)."""
     if plant.form == "ss":
-        mats = {k: [[e.evaluate(constants) for e in row] for row in v] for k, v in plant.entries.items()}
+        mats = {
+            k: [[e.evaluate(constants) for e in row] for row in v] for k, v in plant.entries.items()
+        }
         A = mats["A"]
         n = len(A)
         B, C = mats["B"], mats["C"]
@@ -162,8 +181,11 @@ def linear_plant_model(plant, constants: dict[str, float]) -> LinearModel:
             ss = StateSpace(A, B, C, D)
         except ValueError as exc:
             raise ModelError(str(exc), key="plant.state_space") from None
-        names = (tuple(f"x{i + 1}" for i in range(n)), tuple(f"u{j + 1}" for j in range(len(B[0]))),
-                 tuple(f"y{i + 1}" for i in range(len(C))))
+        names = (
+            tuple(f"x{i + 1}" for i in range(n)),
+            tuple(f"u{j + 1}" for j in range(len(B[0]))),
+            tuple(f"y{i + 1}" for i in range(len(C))),
+        )
         return LinearModel(*names, ss, transfer_function(ss))
     tf = evaluate_tf(plant.form, plant.entries, constants, "plant.transfer_function")
     return LinearModel((), ("u",), ("y",), None, tf)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from maglev_design.errors import ExpressionError, ModelError
 from maglev_design.spec.schema import NonlinearModel
 
 
@@ -45,8 +46,17 @@ def symbolic_model(model: NonlinearModel, constant_names) -> SymbolicModel:
     states = tuple(sympy.Symbol(s.name, real=True) for s in model.states)
     inputs = tuple(sympy.Symbol(s.name, real=True) for s in model.inputs)
     table.update({str(s): s for s in states + inputs})
+
+    def convert(expr, key: str):
+        try:
+            return expr.to_sympy(table)
+        except ExpressionError as exc:  # e.g. an exact power too large to compute
+            raise ModelError(str(exc), key=key) from None
+
     for name, expr in model.expressions:
-        table[name] = expr.to_sympy(table)
-    f = tuple(dict(model.dynamics)[s.name].to_sympy(table) for s in model.states)
-    h = tuple(o.equation.to_sympy(table) for o in model.outputs)
+        table[name] = convert(expr, f"model.expressions.{name}")
+    f = tuple(
+        convert(dict(model.dynamics)[s.name], f"model.dynamics.{s.name}") for s in model.states
+    )
+    h = tuple(convert(o.equation, f"model.outputs.{o.name}") for o in model.outputs)
     return SymbolicModel(states, inputs, parameters, f, h)

@@ -44,9 +44,18 @@ class PlantBuilder:
         self.spec = spec
         self._sym = self._jac = None
         self._symbolic: dict[str, str] = {}
+        #: parameter -> fitted value, for the fits of ``measurements`` the spec uses (``use:``)
+        self.fitted: dict[str, float] = {}
+        if spec.measurements is not None and spec.measurements.used:
+            from maglev_design.identify import fitted_values
+
+            self.fitted = {k: v for k, v in fitted_values(spec).items() if k not in spec.overridden}
         if spec.model is not None:
             constants = [p.name for p in spec.parameters] + [d.name for d in spec.derived]
-            self._sym = symbolic_model(spec.model, constants)
+            try:
+                self._sym = symbolic_model(spec.model, constants)
+            except ModelError as exc:
+                raise _located(exc, spec) from None
             self._jac = jacobians(self._sym)
             self._symbolic = symbolic_entries(self._jac)
 
@@ -58,11 +67,13 @@ class PlantBuilder:
     def at(self, overrides: Mapping[str, float] | None = None) -> PlantPoint:
         """Operating point, linear model and blocks with ``overrides`` on the parameters."""
         spec = self.spec
-        values = spec.values(overrides)
+        values = spec.values({**self.fitted, **(overrides or {})})
         blocks = {}
         for block in spec.blocks:
             try:
-                blocks[block.name] = evaluate_tf(block.form, block.entries, values, f"blocks.{block.name}")
+                blocks[block.name] = evaluate_tf(
+                    block.form, block.entries, values, f"blocks.{block.name}"
+                )
             except ModelError as exc:
                 raise _located(exc, spec, "blocks", block.name) from None
         if spec.model is None:
@@ -71,7 +82,14 @@ class PlantBuilder:
             except ModelError as exc:
                 raise _located(exc, spec, "plant") from None
         model = spec.model
-        eq = solve_equilibrium(self._sym, model, spec.operating_point, values, spec.file, spec.line)
+        try:
+            eq = solve_equilibrium(
+                self._sym, model, spec.operating_point, values, spec.file, spec.line
+            )
+        except ModelError as exc:
+            if exc.file:
+                raise
+            raise _located(exc, spec, "operating_point") from None
         names = (model.state_names, model.input_names, tuple(o.name for o in model.outputs))
         try:
             lin = linearize(self._sym, self._jac, eq.values, values, names, self._symbolic)

@@ -37,40 +37,114 @@ TARGETS = {
     "poles": Option("poles", "explicit dominant poles, [[re, im], ...] or numbers"),
     "settling_constant": Option("positive", "c in wn = c/(zeta*Ts); 4.6 by default (ESPE annex A)"),
     "rise_time": Option("quantity", "optional rise-time check wn >= 1.8/Tr", "s"),
-    "settling_band": Option("fraction", "band of the settling time of step figures; 2 % by default"),
+    "settling_band": Option(
+        "fraction", "band of the settling time of step figures; 2 % by default"
+    ),
 }
 SAMPLING = {
-    "sample_time": Option("sample_time", "fixed 'T ms', or {rule: wn_multiple|bandwidth_multiple, factor: N}"),
-    "discrete": Option("discrete", f"discretisations to compute: list of {', '.join(DISCRETE_METHODS)} "
-                                   "(or {method: tustin, prewarp: 'w rad/s'})"),
+    "sample_time": Option(
+        "sample_time", "fixed 'T ms', or {rule: wn_multiple|bandwidth_multiple, factor: N}"
+    ),
+    "discrete": Option(
+        "discrete",
+        f"discretisations to compute: list of {', '.join(DISCRETE_METHODS)} "
+        "(or {method: tustin, prewarp: 'w rad/s'})",
+    ),
 }
 PLANE = {"plane": Option("choice", "design plane", choices=("s", "z"))}
 
 KINDS: dict[str, dict[str, Option]] = {
     "p": {**TARGETS, **PLANE, **SAMPLING},
     "pi": {**TARGETS, **PLANE, **SAMPLING, "zero": Option("number", "PI zero position (s-plane)")},
-    "pd": {**TARGETS, **PLANE, **SAMPLING,
-           "steady_state_error": Option("fraction", "rescale K to reach this position error (ESPE: 5 %)")},
-    "pid": {**TARGETS, **PLANE, **SAMPLING,
-            "zero_split": Option("fraction", "share of the compensation angle for the first zero; 49 % by default"),
-            "zero": Option("number", "fix one zero (s or z plane) and solve the other")},
+    "pd": {
+        **TARGETS,
+        **PLANE,
+        **SAMPLING,
+        "steady_state_error": Option(
+            "fraction", "rescale K to reach this position error (ESPE: 5 %)"
+        ),
+    },
+    "pid": {
+        **TARGETS,
+        **PLANE,
+        **SAMPLING,
+        "zero_split": Option(
+            "fraction", "share of the compensation angle for the first zero; 49 % by default"
+        ),
+        "zero": Option("number", "fix one zero (s or z plane) and solve the other"),
+    },
     "state_feedback": {
-        **TARGETS, **PLANE,
-        "sample_times": Option("sample_times", "list of sample times; one discrete design per entry"),
+        **TARGETS,
+        **PLANE,
+        "sample_times": Option(
+            "sample_times", "list of sample times; one discrete design per entry"
+        ),
         "sample_time": Option("sample_time", "one sample time (same as sample_times: [T])"),
         "method": Option("choice", "gain computation", choices=("ackermann", "place")),
-        "extra_poles": Option("extra_poles", "remaining poles: {multiple: 10} (x zeta*wn, ESPE) or a list"),
+        "extra_poles": Option(
+            "extra_poles", "remaining poles: {multiple: 10} (x zeta*wn, ESPE) or a list"
+        ),
         "integral": Option("bool", "add integral action on the output error"),
-        "integral_pole": Option("extra_poles", "pole of the integrator state: {multiple: m} or [pole]"),
-        "observer": Option("observer", "full-order observer: {multiple: 5, form: predictor|current} or {poles: [...]}"),
+        "integral_pole": Option(
+            "extra_poles", "pole of the integrator state: {multiple: m} or [pole]"
+        ),
+        "observer": Option(
+            "observer",
+            "full-order observer: {multiple: 5, form: predictor|current} or {poles: [...]}",
+        ),
     },
 }
+# frequency-domain loop designs (UNMdP ch. 5-6; synthesis/loopdesign.py, readers in spec/loop_options.py)
+_LOOP = {
+    "plane": Option(
+        "choice",
+        "design plane: s (analog) or w (digital, bilinear map of the ZOH plant)",
+        choices=("s", "w"),
+    ),
+    "feedback": Option("blocks", "blocks of the feedback path, e.g. [estimator]; [] is unity"),
+    "feedback_sign": Option(
+        "choice",
+        "auto picks the sign that Nyquist can stabilise",
+        choices=("auto", "positive", "negative"),
+    ),
+    "controller_rate": Option(
+        "rate", "w plane: 'f Hz' or {adc_rate: f_adc, window: n_window} (rate = adc/window)"
+    ),
+    "settling_band": TARGETS["settling_band"],
+}
+_OUTER = {
+    **_LOOP,
+    "inner": Option("design_name", "the inner (lead) design this loop closes around"),
+    "integrator_gain": Option(
+        "loop_gain",
+        "Kint: a number, {rule: settling, settling_time, overshoot, digits} "
+        "(worst case) or {rule: window_centre}",
+    ),
+    "reference": Option(
+        "reference", "reference mapping {offset: '3.4 V', gaps: [2 mm, ...], step: '10 mV'}"
+    ),
+}
+KINDS["lead"] = {
+    **_LOOP,
+    "forward": Option("blocks", "forward path: [controller, current_controller, plant] by default"),
+    "lead": Option(
+        "lead", "{phase: '65 deg', frequency: '200 rad/s', sections: 2, required: '100 deg'}"
+    ),
+    "gain": Option(
+        "loop_gain", "K: a number, {rule: crossover, frequency: 'w rad/s'} or {rule: window_centre}"
+    ),
+    "rounding": Option(
+        "rounding", "round as printed: {alpha_decimals, corner_decimals, gain_digits}"
+    ),
+}
+KINDS["lag"] = {**_OUTER, "pole": Option("quantity", "lag pole p of Kint/(1 + x/p)", "rad/s")}
+KINDS["integrator"] = dict(_OUTER)
 
 
 def check_designs(ck: Checker, raw) -> tuple[DesignSpec, ...]:
     """Validate every entry of ``designs`` (all problems reported, none computed)."""
     out = []
-    for name, value in ck.mapping(("designs",), raw or {}).items():
+    for name, value in ck.mapping(("designs",), {} if raw is None else raw).items():
         path = ("designs", name)
         if not ck.name(path, name, symbol=False):
             continue
@@ -78,7 +152,7 @@ def check_designs(ck: Checker, raw) -> tuple[DesignSpec, ...]:
             ck.add(path, "expected a mapping with at least 'kind'")
             continue
         kind = value.get("kind")
-        if kind not in KINDS:
+        if not isinstance(kind, str) or kind not in KINDS:  # a list or mapping is unhashable
             ck.add((*path, "kind"), f"unknown design kind {kind!r}; known: {', '.join(KINDS)}")
             continue
         options = {}
@@ -87,13 +161,18 @@ def check_designs(ck: Checker, raw) -> tuple[DesignSpec, ...]:
                 continue
             rule = KINDS[kind].get(key)
             if rule is None:
-                ck.add((*path, key), f"unknown option for kind '{kind}'; expected one of: {', '.join(sorted(KINDS[kind]))}")
+                ck.add(
+                    (*path, key),
+                    f"unknown option for kind '{kind}'; expected one of: {', '.join(sorted(KINDS[kind]))}",
+                )
                 continue
             converted = _read(ck, (*path, key), item, rule)
             if converted is not None:
                 options[key] = converted
         out.append(DesignSpec(name, kind, options, ck.doc.line(path)))
-    return tuple(out)
+    from maglev_design.spec.loop_options import resolve_inner
+
+    return resolve_inner(ck, tuple(out))
 
 
 def _read(ck: Checker, path, value, rule: Option):
@@ -165,7 +244,9 @@ def _poles(ck, path, value, rule):
     full = []
     for p in poles:
         full.append(p)
-        if p.imag != 0 and not any(abs(q - p.conjugate()) < 1e-12 * max(1.0, abs(p)) for q in poles):
+        if p.imag != 0 and not any(
+            abs(q - p.conjugate()) < 1e-12 * max(1.0, abs(p)) for q in poles
+        ):
             full.append(p.conjugate())
     return tuple(full)
 
@@ -192,7 +273,9 @@ def _sample_times(ck, path, value, rule):
     if not isinstance(value, list) or not value:
         ck.add(path, "expected a non-empty list of sample times")
         return None
-    out = [_quantity(ck, (*path, str(i)), v, Option("quantity", "", "s")) for i, v in enumerate(value)]
+    out = [
+        _quantity(ck, (*path, str(i)), v, Option("quantity", "", "s")) for i, v in enumerate(value)
+    ]
     return None if any(v is None for v in out) else tuple(out)
 
 
@@ -207,9 +290,14 @@ def _discrete(ck, path, value, rule):
             m = ck.mapping(p, item, {"method": "", "prewarp": ""}, required=("method",))
             item = m.get("method")
             if "prewarp" in m:
-                prewarp = _quantity(ck, (*p, "prewarp"), m["prewarp"], Option("quantity", "", "rad/s"))
+                prewarp = _quantity(
+                    ck, (*p, "prewarp"), m["prewarp"], Option("quantity", "", "rad/s")
+                )
         if item not in DISCRETE_METHODS:
-            ck.add(p, f"unknown discretisation {item!r}; expected one of: {', '.join(DISCRETE_METHODS)}")
+            ck.add(
+                p,
+                f"unknown discretisation {item!r}; expected one of: {', '.join(DISCRETE_METHODS)}",
+            )
             continue
         if prewarp is not None and item != "tustin":
             ck.add(p, "prewarp applies to tustin only")
@@ -250,8 +338,33 @@ def _observer(ck, path, value, rule):
 
 
 _READERS = {
-    "quantity": _quantity, "fraction": _fraction, "positive": _positive, "number": _number,
-    "bool": _bool, "choice": _choice, "poles": _poles, "sample_time": _sample_time,
-    "sample_times": _sample_times, "discrete": _discrete, "extra_poles": _extra_poles,
+    "quantity": _quantity,
+    "fraction": _fraction,
+    "positive": _positive,
+    "number": _number,
+    "bool": _bool,
+    "choice": _choice,
+    "poles": _poles,
+    "sample_time": _sample_time,
+    "sample_times": _sample_times,
+    "discrete": _discrete,
+    "extra_poles": _extra_poles,
     "observer": _observer,
 }
+
+
+def _loop_reader(name: str):
+    def read(ck, path, value, rule):
+        from maglev_design.spec.loop_options import READERS
+
+        return READERS[name](ck, path, value, rule)
+
+    return read
+
+
+_READERS.update(
+    {
+        k: _loop_reader(k)
+        for k in ("blocks", "lead", "loop_gain", "rounding", "rate", "design_name", "reference")
+    }
+)

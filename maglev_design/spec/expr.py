@@ -12,6 +12,7 @@ Only the standard library is imported at module level (the CLI must start fast).
 from __future__ import annotations
 
 import ast
+import contextvars
 import math
 import numbers
 import warnings
@@ -29,6 +30,10 @@ FUNCTIONS: dict[str, tuple[int, int | None]] = {
 }  # fmt: skip
 CONSTANTS = frozenset({"pi"})
 _ALLOWED = ", ".join(sorted(FUNCTIONS))
+#: the function table of the parse under way: FUNCTIONS plus a caller's opt-in extras (parse_expression)
+_ACTIVE: contextvars.ContextVar[Mapping[str, tuple[int, int | None]]] = contextvars.ContextVar(
+    "expr_functions", default=FUNCTIONS
+)
 
 _BINOPS = {ast.Add: "add", ast.Sub: "sub", ast.Mult: "mul", ast.Div: "div", ast.Pow: "pow"}
 _BAD_BINOPS = {
@@ -88,7 +93,7 @@ def _convert(node: ast.AST, depth: int = 0) -> tuple:
     if isinstance(node, ast.Name):
         if node.id.startswith("__") and node.id.endswith("__"):
             raise _fail(f"name '{node.id}' is not allowed (dunder names are reserved)", node)
-        if node.id in FUNCTIONS:
+        if node.id in _ACTIVE.get():
             raise _fail(f"'{node.id}' is a function; call it as {node.id}(...)", node)
         return ("pi",) if node.id in CONSTANTS else ("name", node.id)
     if isinstance(node, ast.BinOp):
@@ -125,13 +130,14 @@ def _convert_call(node: ast.Call, depth: int) -> tuple:
     name = func.id
     if name.startswith("__") and name.endswith("__"):
         raise _fail(f"name '{name}' is not allowed (dunder names are reserved)", func)
-    if name not in FUNCTIONS:
-        raise _fail(f"unknown function '{name}'; allowed: {_ALLOWED}", node)
+    functions = _ACTIVE.get()
+    if name not in functions:
+        raise _fail(f"unknown function '{name}'; allowed: {', '.join(sorted(functions))}", node)
     if node.keywords:
         raise _fail(f"keyword arguments are not allowed (in call to {name})", node)
     if any(isinstance(a, ast.Starred) for a in node.args):
         raise _fail(f"'*' unpacking is not allowed (in call to {name})", node)
-    low, high = FUNCTIONS[name]
+    low, high = functions[name]
     n = len(node.args)
     if high is not None and n != low:
         raise _fail(f"{name}() takes {low} argument, got {n}", node)
@@ -183,8 +189,13 @@ class Expression:
         return _to_sympy(self.tree, symbols, sympy)
 
 
-def parse_expression(text: str | int | float) -> Expression:
+def parse_expression(
+    text: str | int | float, *, functions: Mapping[str, tuple[int, int | None]] | None = None
+) -> Expression:
     """Parse and validate a math string (or a bare int/float) into an :class:`Expression`.
+
+    ``functions`` (name -> (min, max) arguments) allows extra functions for this parse only; the
+    spec never passes it (reference profiles do: ``square``, ``sine``, ``step``).
 
     >>> parse_expression("N**2*mu0*A/4").symbols == {"N", "mu0", "A"}
     True
@@ -224,7 +235,12 @@ def parse_expression(text: str | int | float) -> Expression:
     except ValueError as exc:  # e.g. int literal too long
         raise ExpressionError(f"cannot parse expression: {exc}") from None
     try:
-        tree = _convert(root.body)
+        token = _ACTIVE.set({**FUNCTIONS, **functions}) if functions else None
+        try:
+            tree = _convert(root.body)
+        finally:
+            if token is not None:
+                _ACTIVE.reset(token)
     except RecursionError:
         raise ExpressionError("expression is nested too deeply") from None
     return Expression(source, frozenset(_symbols(tree)), tree)

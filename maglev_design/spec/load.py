@@ -45,7 +45,10 @@ def load_spec(path: str | FsPath, overrides: Sequence[str] = ()) -> Spec:
     text, data = read_spec_file(path)
     doc = read_yaml(text, str(path))
     apply_overrides(doc, overrides)
-    return build_spec(doc, hashlib.sha256(data).hexdigest())
+    names = frozenset(
+        parse_override(item)[0] for item in overrides if "." not in item.partition("=")[0]
+    )
+    return build_spec(doc, hashlib.sha256(data).hexdigest(), names)
 
 
 def parse_override(item: str) -> tuple[str, object]:
@@ -53,13 +56,17 @@ def parse_override(item: str) -> tuple[str, object]:
     name, sep, value = item.partition("=")
     name = name.strip()
     if not sep or not name or not value.strip():
-        raise UsageError(f"--set {item!r}: expected NAME=VALUE (e.g. --set x10=6mm or --set designs.pd.overshoot=70%)")
+        raise UsageError(
+            f"--set {item!r}: expected NAME=VALUE (e.g. --set x10=6mm or --set designs.pd.overshoot=70%)"
+        )
     try:
         parsed = yaml.safe_load(value)
     except yaml.YAMLError:
         raise UsageError(f"--set {item!r}: the value is not a number, quantity or list") from None
     if isinstance(parsed, (dict,)) or parsed is None:
-        raise UsageError(f"--set {item!r}: the value must be a number, a quantity like '6 mm' or a list")
+        raise UsageError(
+            f"--set {item!r}: the value must be a number, a quantity like '6 mm' or a list"
+        )
     return name, parsed
 
 
@@ -73,7 +80,11 @@ def apply_overrides(doc: YamlDocument, overrides: Sequence[str]) -> None:
         if "." not in name:
             if name not in params:
                 hint = difflib.get_close_matches(name, list(params), n=3)
-                also = f"; did you mean {', '.join(hint)}?" if hint else f"; parameters: {', '.join(params)}"
+                also = (
+                    f"; did you mean {', '.join(hint)}?"
+                    if hint
+                    else f"; parameters: {', '.join(params)}"
+                )
                 raise UsageError(f"--set {name}: no parameter '{name}' in {doc.file}{also}")
             if isinstance(params[name], dict):
                 params[name]["value"] = value
@@ -82,7 +93,9 @@ def apply_overrides(doc: YamlDocument, overrides: Sequence[str]) -> None:
             continue
         keys = name.split(".")
         if keys[0] not in TOP_KEYS:
-            raise UsageError(f"--set {name}: '{keys[0]}' is not a spec section ({', '.join(TOP_KEYS)})")
+            raise UsageError(
+                f"--set {name}: '{keys[0]}' is not a spec section ({', '.join(TOP_KEYS)})"
+            )
         node = data
         for i, key in enumerate(keys[:-1]):
             if isinstance(node, list) and key.isdigit() and int(key) < len(node):
@@ -92,7 +105,9 @@ def apply_overrides(doc: YamlDocument, overrides: Sequence[str]) -> None:
             elif isinstance(node, dict) and keys[0] == "designs" and i == 1:
                 node = node.setdefault(key, {})  # --set designs.p.kind=p adds a design
             else:
-                raise UsageError(f"--set {name}: {'.'.join(keys[: i + 1])} does not exist in {doc.file}")
+                raise UsageError(
+                    f"--set {name}: {'.'.join(keys[: i + 1])} does not exist in {doc.file}"
+                )
         last = keys[-1]
         if isinstance(node, list) and last.isdigit() and int(last) < len(node):
             node[int(last)] = value

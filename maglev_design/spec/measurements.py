@@ -459,7 +459,7 @@ def _fit(
     if not f:
         return None
     model_name = f.get("model")
-    if model_name not in MODELS:
+    if not isinstance(model_name, str) or model_name not in MODELS:
         if "model" in f:
             ck.add((*path, "model"), f"unknown model {model_name!r}; known: {', '.join(MODELS)}")
         return None

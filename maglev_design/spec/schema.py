@@ -11,7 +11,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from maglev_design.errors import ExpressionError, ModelError
+from maglev_design.spec.circuits import CircuitsSpec
 from maglev_design.spec.expr import Expression
+from maglev_design.spec.measurements import Measurements
 
 
 @dataclass(frozen=True)
@@ -137,6 +139,9 @@ class Spec:
     cases: tuple[Case, ...]
     designs: tuple[DesignSpec, ...]
     lines: Mapping[tuple[str, ...], int] = field(default_factory=dict, compare=False, repr=False)
+    measurements: Measurements | None = None  # lab tables and fits (maglev identify)
+    overridden: frozenset[str] = frozenset()  # parameters set by --set: they win over fitted values
+    circuits: CircuitsSpec | None = None  # analog stages and sizing rules (maglev_design.circuits)
 
     def __post_init__(self) -> None:
         if (self.model is None) == (self.plant is None):
@@ -173,8 +178,12 @@ class Spec:
             try:
                 values[d.name] = d.expression.evaluate(values)
             except ExpressionError as exc:
-                raise ModelError(f"cannot evaluate: {exc}", key=f"derived.{d.name}", file=self.file,
-                                 line=self.line("derived", d.name)) from None
+                raise ModelError(
+                    f"cannot evaluate: {exc}",
+                    key=f"derived.{d.name}",
+                    file=self.file,
+                    line=self.line("derived", d.name),
+                ) from None
         return values
 
     def case(self, name: str) -> Case:

@@ -183,6 +183,8 @@ def parse_unit(text: str) -> Unit:
     """Parse a unit string (``"mH"``, ``"N*m^2/A^2"``, ``"1/s"``, ``""`` or ``"1"``)."""
     if not isinstance(text, str):
         raise UnitError(f"a unit must be a string, got {type(text).__name__}")
+    if any(ord(c) < 32 or ord(c) == 127 for c in text):
+        raise UnitError(f"{text!r}: line breaks and control characters are not allowed in a unit")
     whole = text.strip()
     if whole in ("", "1"):
         return _ONE
@@ -225,6 +227,10 @@ def parse_quantity(value: object, unit: str | None = None) -> float:
         if not math.isfinite(result):
             raise UnitError(f"value {value!r} is not finite")
         return result
+    if any(ord(c) < 32 or ord(c) == 127 for c in value):  # keeps every message on one line
+        raise UnitError(
+            f"{value!r}: line breaks and control characters are not allowed in a quantity"
+        )
     text = value.replace("\u2212", "-")  # unicode minus sign
     if text.strip().lstrip("+-").lower() in ("inf", "infinity", "nan"):
         raise UnitError(f"value {value!r} is not finite")

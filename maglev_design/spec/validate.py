@@ -12,7 +12,9 @@ from collections.abc import Callable
 
 from maglev_design.errors import ExpressionError, Problem, SpecError, UnitError
 from maglev_design.spec import designs as design_rules
+from maglev_design.spec.circuits import check_circuits
 from maglev_design.spec.expr import Expression, parse_expression
+from maglev_design.spec.measurements import check_measurements
 from maglev_design.spec.schema import (
     Block,
     Case,
@@ -39,6 +41,8 @@ TOP_KEYS = {
     "blocks": "name -> linear block of the loop (num/den or zeros/poles/gain)",
     "cases": "name -> {parameter: value} to check designs against",
     "designs": "name -> design (kind + targets)",
+    "measurements": "lab tables (columns with units) and the fits to identify parameters from them",
+    "circuits": "analog realisation: stages (topology, fixed parts, targets), E-series, sizing rules",
 }
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _RESERVED = {"pi", "exp", "log", "sqrt", "sin", "cos", "tan", "tanh", "abs", "min", "max", "s", "z"}
@@ -49,13 +53,18 @@ class Checker:
 
     def __init__(self, doc: YamlDocument):
         self.doc = doc
-        self.problems: list[Problem] = []
+        self.problems: list[Problem] = list(doc.problems)
 
     def add(self, path: Path, message: str) -> None:
         self.problems.append(self.doc.problem(path, message))
 
-    def mapping(self, path: Path, value, allowed: dict[str, str] | set[str] | None = None,
-                required: tuple[str, ...] = ()) -> dict:
+    def mapping(
+        self,
+        path: Path,
+        value,
+        allowed: dict[str, str] | set[str] | None = None,
+        required: tuple[str, ...] = (),
+    ) -> dict:
         if not isinstance(value, dict):
             self.add(path, f"expected a mapping, got {_kind(value)}")
             return {}
@@ -65,7 +74,9 @@ class Checker:
                 self.add(path, f"keys must be text, got {key!r}")
                 continue
             if allowed is not None and key not in allowed:
-                self.add((*path, key), f"unknown key; expected one of: {', '.join(sorted(allowed))}")
+                self.add(
+                    (*path, key), f"unknown key; expected one of: {', '.join(sorted(allowed))}"
+                )
                 continue
             out[key] = item
         for key in required:
@@ -84,10 +95,15 @@ class Checker:
     def name(self, path: Path, value, symbol: bool = True) -> bool:
         """A valid identifier; ``symbol``: also one that may appear in expressions."""
         if not isinstance(value, str) or not _NAME.match(value):
-            self.add(path, f"{value!r} is not a valid name (letters, digits, _; not starting with a digit)")
+            self.add(
+                path,
+                f"{value!r} is not a valid name (letters, digits, _; not starting with a digit)",
+            )
             return False
         if symbol and value in _RESERVED:
-            self.add(path, f"'{value}' is reserved (a function, constant or the Laplace/z variable)")
+            self.add(
+                path, f"'{value}' is reserved (a function, constant or the Laplace/z variable)"
+            )
             return False
         return True
 
@@ -99,6 +115,9 @@ class Checker:
             return parse_quantity(value, unit)
         except UnitError as exc:
             self.add(path, str(exc))
+            return None
+        except OverflowError:  # an integer literal beyond the float range
+            self.add(path, "number too large")
             return None
 
     def unit(self, path: Path, value) -> str:
@@ -123,37 +142,58 @@ class Checker:
         if known is not None:
             unknown = sorted(expr.symbols - known)
             if unknown:
-                self.add(path, f"undefined symbol{'s' if len(unknown) > 1 else ''} {', '.join(map(repr, unknown))}")
+                self.add(
+                    path,
+                    f"undefined symbol{'s' if len(unknown) > 1 else ''} {', '.join(map(repr, unknown))}",
+                )
                 return None
         return expr
 
-    def expression_list(self, path: Path, value, known: set[str] | None, nested: int = 1) -> tuple | None:
+    def expression_list(
+        self, path: Path, value, known: set[str] | None, nested: int = 1
+    ) -> tuple | None:
         if not isinstance(value, list) or not value:
             self.add(path, f"expected a non-empty list, got {_kind(value)}")
             return None
         if nested > 1:
-            rows = [self.expression_list((*path, str(i)), row, known, nested - 1) for i, row in enumerate(value)]
+            rows = [
+                self.expression_list((*path, str(i)), row, known, nested - 1)
+                for i, row in enumerate(value)
+            ]
             return None if any(r is None for r in rows) else tuple(rows)
         items = [self.expression((*path, str(i)), v, known) for i, v in enumerate(value)]
         return None if any(i is None for i in items) else tuple(items)
 
 
+def _section(value):
+    """An optional section: absent or empty (``designs:``) is an empty mapping; ``0`` or ``false`` is not."""
+    return {} if value is None else value
+
+
 def _kind(value) -> str:
     if value is None:
         return "nothing (null)"
-    return {dict: "a mapping", list: "a list", str: "text", bool: "true/false", int: "a number",
-            float: "a number"}.get(type(value), type(value).__name__)
+    return {
+        dict: "a mapping",
+        list: "a list",
+        str: "text",
+        bool: "true/false",
+        int: "a number",
+        float: "a number",
+    }.get(type(value), type(value).__name__)
 
 
 # --------------------------------------------------------------------------------------------
-def build_spec(doc: YamlDocument, sha256: str) -> Spec:
+def build_spec(doc: YamlDocument, sha256: str, overridden: frozenset[str] = frozenset()) -> Spec:
     """Validate the whole document; raise one :class:`SpecError` listing every problem."""
     ck = Checker(doc)
     raw = ck.mapping((), doc.data, TOP_KEYS)
     parameters = _parameters(ck, raw.get("parameters", {}))
-    names = {p.name for p in parameters}
+    # a parameter (or derived constant) whose value is invalid is still defined: its problem is
+    # reported once, not again as an "undefined symbol" everywhere it is used
+    names = {p.name for p in parameters} | _declared(raw.get("parameters"))
     derived = _derived(ck, raw.get("derived", {}), names)
-    constants = names | {d.name for d in derived}
+    constants = names | {d.name for d in derived} | (_declared(raw.get("derived")) - names)
     if ("model" in raw) == ("plant" in raw):
         ck.add((), "give exactly one of 'model' (nonlinear) or 'plant' (linear)")
     model = _model(ck, raw["model"], constants) if "model" in raw else None
@@ -166,9 +206,21 @@ def build_spec(doc: YamlDocument, sha256: str) -> Spec:
     blocks = _blocks(ck, raw.get("blocks", {}), constants)
     cases = _cases(ck, raw.get("cases", {}), {p.name: p for p in parameters})
     designs = design_rules.check_designs(ck, raw.get("designs", {}))
+    measurements = (
+        check_measurements(ck, raw["measurements"], {p.name: p for p in parameters}, constants)
+        if raw.get("measurements") is not None
+        else None
+    )
+    circuits = (
+        check_circuits(ck, raw["circuits"], constants, {d.name for d in designs})
+        if raw.get("circuits") is not None
+        else None
+    )
     name = ck.text(("name",), raw.get("name"), default="")
     if name and not _NAME.match(name):
         ck.add(("name",), f"{name!r} is not a valid name (letters, digits, _)")
+    description = ck.text(("description",), raw.get("description"))
+    source = ck.text(("source",), raw.get("source"))
     if ck.problems:
         raise SpecError(ck.problems)
     stem = re.sub(r"\W", "_", doc.file.rsplit("/", 1)[-1].rsplit(".", 1)[0]) or "spec"
@@ -176,8 +228,8 @@ def build_spec(doc: YamlDocument, sha256: str) -> Spec:
         name=name or stem,
         file=doc.file,
         sha256=sha256,
-        description=ck.text(("description",), raw.get("description")),
-        source=ck.text(("source",), raw.get("source")),
+        description=description,
+        source=source,
         parameters=parameters,
         derived=derived,
         model=model,
@@ -186,8 +238,18 @@ def build_spec(doc: YamlDocument, sha256: str) -> Spec:
         blocks=blocks,
         cases=cases,
         designs=designs,
+        measurements=measurements,
+        circuits=circuits,
         lines=dict(doc.lines),
+        overridden=frozenset(overridden),
     )
+
+
+def _declared(raw) -> set[str]:
+    """Valid names declared as keys of a section (whatever their values)."""
+    if not isinstance(raw, dict):
+        return set()
+    return {k for k in raw if isinstance(k, str) and _NAME.match(k) and k not in _RESERVED}
 
 
 def _parameters(ck: Checker, raw) -> tuple[Parameter, ...]:
@@ -198,7 +260,9 @@ def _parameters(ck: Checker, raw) -> tuple[Parameter, ...]:
             continue
         unit, description = "", ""
         if isinstance(value, dict):
-            entry = ck.mapping(path, value, {"value": "", "unit": "", "description": ""}, required=("value",))
+            entry = ck.mapping(
+                path, value, {"value": "", "unit": "", "description": ""}, required=("value",)
+            )
             unit = ck.unit((*path, "unit"), entry.get("unit"))
             description = ck.text((*path, "description"), entry.get("description"))
             value = entry.get("value")
@@ -223,7 +287,9 @@ def _derived(ck: Checker, raw, names: set[str]) -> tuple[Derived, ...]:
             continue
         unit, description = "", ""
         if isinstance(value, dict):
-            entry = ck.mapping(path, value, {"value": "", "unit": "", "description": ""}, required=("value",))
+            entry = ck.mapping(
+                path, value, {"value": "", "unit": "", "description": ""}, required=("value",)
+            )
             unit = ck.unit((*path, "unit"), entry.get("unit"))
             description = ck.text((*path, "description"), entry.get("description"))
             value, path = entry.get("value"), (*path, "value")
@@ -234,7 +300,9 @@ def _derived(ck: Checker, raw, names: set[str]) -> tuple[Derived, ...]:
     return tuple(out)
 
 
-def _signals(ck: Checker, path: Path, raw, known: set[str], output: bool = False) -> tuple[Signal, ...]:
+def _signals(
+    ck: Checker, path: Path, raw, known: set[str], output: bool = False
+) -> tuple[Signal, ...]:
     allowed = {"unit": "", "description": "", "min": "", "max": ""}
     if output:
         allowed["equation"] = ""
@@ -245,11 +313,18 @@ def _signals(ck: Checker, path: Path, raw, known: set[str], output: bool = False
             continue
         entry = ck.mapping(p, value if value is not None else {}, allowed)
         bounds = {k: ck.expression((*p, k), entry[k], known) for k in ("min", "max") if k in entry}
-        out.append(Signal(
-            name, ck.unit((*p, "unit"), entry.get("unit")), ck.text((*p, "description"), entry.get("description")),
-            bounds.get("min"), bounds.get("max"),
-            ck.expression((*p, "equation"), entry["equation"], None) if "equation" in entry else None,
-        ))
+        out.append(
+            Signal(
+                name,
+                ck.unit((*p, "unit"), entry.get("unit")),
+                ck.text((*p, "description"), entry.get("description")),
+                bounds.get("min"),
+                bounds.get("max"),
+                ck.expression((*p, "equation"), entry["equation"], None)
+                if "equation" in entry
+                else None,
+            )
+        )
     if not out:
         ck.add(path, "at least one entry is needed")
     return tuple(out)
@@ -263,12 +338,14 @@ def _model(ck: Checker, raw, constants: set[str]) -> NonlinearModel | None:
     states = _signals(ck, ("model", "states"), m.get("states", {}), constants)
     inputs = _signals(ck, ("model", "inputs"), m.get("inputs", {}), constants)
     signal_names = [s.name for s in states + inputs]
-    clash = sorted({n for n in signal_names if signal_names.count(n) > 1} | (set(signal_names) & constants))
+    clash = sorted(
+        {n for n in signal_names if signal_names.count(n) > 1} | (set(signal_names) & constants)
+    )
     for n in clash:
         ck.add(("model",), f"'{n}' is used for more than one parameter/state/input")
     known = constants | set(signal_names)
     expressions = []
-    for name, value in ck.mapping(("model", "expressions"), m.get("expressions", {}) or {}).items():
+    for name, value in ck.mapping(("model", "expressions"), _section(m.get("expressions"))).items():
         p = ("model", "expressions", name)
         if ck.name(p, name):
             if name in known:
@@ -286,11 +363,16 @@ def _model(ck: Checker, raw, constants: set[str]) -> NonlinearModel | None:
             if out.name in {s.name for s in states}:
                 eq = parse_expression(out.name)
             else:
-                ck.add(("model", "outputs", out.name), "needs an 'equation' (or name it like a state)")
+                ck.add(
+                    ("model", "outputs", out.name), "needs an 'equation' (or name it like a state)"
+                )
                 continue
         unknown = sorted(eq.symbols - known)
         if unknown:
-            ck.add(("model", "outputs", out.name, "equation"), f"undefined symbol(s) {', '.join(map(repr, unknown))}")
+            ck.add(
+                ("model", "outputs", out.name, "equation"),
+                f"undefined symbol(s) {', '.join(map(repr, unknown))}",
+            )
         fixed_outputs.append(Signal(out.name, out.unit, out.description, equation=eq))
     dyn_raw = ck.mapping(("model", "dynamics"), m.get("dynamics", {}))
     dynamics = []
@@ -302,26 +384,39 @@ def _model(ck: Checker, raw, constants: set[str]) -> NonlinearModel | None:
         if expr is not None:
             dynamics.append((s.name, expr))
     for extra in sorted(set(dyn_raw) - {s.name for s in states}):
-        ck.add(("model", "dynamics", extra), f"'{extra}' is not a state (states: {', '.join(s.name for s in states)})")
+        ck.add(
+            ("model", "dynamics", extra),
+            f"'{extra}' is not a state (states: {', '.join(s.name for s in states)})",
+        )
     return NonlinearModel(states, inputs, tuple(fixed_outputs), tuple(expressions), tuple(dynamics))
 
 
 def _plant(ck: Checker, raw, constants: set[str]) -> LinearPlant | None:
-    p = ck.mapping(("plant",), raw, {"transfer_function": "", "state_space": "", "input": "", "output": ""})
+    p = ck.mapping(("plant",), raw, {"transfer_function": "", "state_space": ""})
     forms = [k for k in ("transfer_function", "state_space") if k in p]
     if len(forms) != 1:
         ck.add(("plant",), "give exactly one of 'transfer_function' or 'state_space'")
         return None
     path = ("plant", forms[0])
     if forms[0] == "state_space":
-        ss = ck.mapping(path, p[forms[0]], {"A": "", "B": "", "C": "", "D": ""}, required=("A", "B", "C"))
+        ss = ck.mapping(
+            path, p[forms[0]], {"A": "", "B": "", "C": "", "D": ""}, required=("A", "B", "C")
+        )
         entries = {k: ck.expression_list((*path, k), ss[k], constants, nested=2) for k in ss}
-        return None if any(v is None for v in entries.values()) or len(entries) < 3 else LinearPlant("ss", entries)
+        return (
+            None
+            if any(v is None for v in entries.values()) or len(entries) < 3
+            else LinearPlant("ss", entries)
+        )
     return _tf_entries(ck, path, p[forms[0]], constants, LinearPlant)
 
 
 def _tf_entries(ck: Checker, path: Path, raw, constants: set[str], make: Callable, **extra):
-    tf = ck.mapping(path, raw, {"num": "", "den": "", "zeros": "", "poles": "", "gain": "", **{k: "" for k in extra}})
+    tf = ck.mapping(
+        path,
+        raw,
+        {"num": "", "den": "", "zeros": "", "poles": "", "gain": "", **{k: "" for k in extra}},
+    )
     if "num" in tf or "den" in tf:
         if set(tf) & {"zeros", "poles", "gain"}:
             ck.add(path, "give num/den or zeros/poles/gain, not both")
@@ -363,7 +458,9 @@ def _roots(ck: Checker, path: Path, raw, constants: set[str]) -> tuple | None:
     return tuple(out)
 
 
-def _operating_point(ck: Checker, raw, model: NonlinearModel, constants: set[str]) -> OperatingPoint | None:
+def _operating_point(
+    ck: Checker, raw, model: NonlinearModel, constants: set[str]
+) -> OperatingPoint | None:
     path = ("operating_point",)
     if raw is None:
         ck.add(path, "a nonlinear model needs an 'operating_point' (fix: ..., solve: [...])")
@@ -371,7 +468,7 @@ def _operating_point(ck: Checker, raw, model: NonlinearModel, constants: set[str
     op = ck.mapping(path, raw, {"fix": "", "solve": "", "guess": ""}, required=("solve",))
     signals = set(model.state_names) | set(model.input_names)
     fixed = []
-    for name, value in ck.mapping((*path, "fix"), op.get("fix", {}) or {}).items():
+    for name, value in ck.mapping((*path, "fix"), _section(op.get("fix"))).items():
         if name not in signals:
             ck.add((*path, "fix", name), f"'{name}' is not a state or input")
             continue
@@ -392,7 +489,7 @@ def _operating_point(ck: Checker, raw, model: NonlinearModel, constants: set[str
     if missing:
         ck.add(path, f"neither fixed nor solved: {', '.join(missing)}")
     guess = []
-    for name, value in ck.mapping((*path, "guess"), op.get("guess", {}) or {}).items():
+    for name, value in ck.mapping((*path, "guess"), _section(op.get("guess"))).items():
         if name not in solve:
             ck.add((*path, "guess", name), f"'{name}' is not in 'solve'")
             continue
@@ -404,14 +501,19 @@ def _operating_point(ck: Checker, raw, model: NonlinearModel, constants: set[str
 
 def _blocks(ck: Checker, raw, constants: set[str]) -> tuple[Block, ...]:
     out = []
-    for name, value in ck.mapping(("blocks",), raw or {}).items():
+    for name, value in ck.mapping(("blocks",), _section(raw)).items():
         path = ("blocks", name)
         if not ck.name(path, name):
             continue
         block = _tf_entries(
-            ck, path, value, constants,
+            ck,
+            path,
+            value,
+            constants,
             lambda form, entries, name=name, **kw: Block(name, form, entries, **kw),
-            description="", input_unit="", output_unit="",
+            description="",
+            input_unit="",
+            output_unit="",
         )
         if block is not None:
             out.append(block)
@@ -420,7 +522,7 @@ def _blocks(ck: Checker, raw, constants: set[str]) -> tuple[Block, ...]:
 
 def _cases(ck: Checker, raw, parameters: dict[str, Parameter]) -> tuple[Case, ...]:
     out = []
-    for name, value in ck.mapping(("cases",), raw or {}).items():
+    for name, value in ck.mapping(("cases",), _section(raw)).items():
         path = ("cases", name)
         if not ck.name(path, name):
             continue

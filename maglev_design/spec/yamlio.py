@@ -23,6 +23,9 @@ class YamlDocument:
     data: object
     lines: dict[Path, int]
     file: str
+    #: problems of the text that do not stop the reading (duplicate keys, merge keys); validation
+    #: reports them together with its own, so one run lists every problem of the file
+    problems: tuple[Problem, ...] = ()
 
     def line(self, path: Path) -> int | None:
         """Line of ``path``, or of its nearest ancestor that has one."""
@@ -46,15 +49,25 @@ def read_yaml(text: str, file: str) -> YamlDocument:
     >>> doc.data, doc.lines[("b", "c")]
     ({'a': 1, 'b': {'c': 2}}, 3)
     """
-    loader = yaml.SafeLoader(text)
+    try:
+        loader = yaml.SafeLoader(text)
+    except (
+        yaml.reader.ReaderError
+    ) as exc:  # raised by the constructor: NUL and other control characters
+        line = text[: exc.position].count("\n") + 1
+        char = f"#x{exc.character:04x}" if isinstance(exc.character, int) else repr(exc.character)
+        raise SpecError.single(
+            file, line, "", f"not valid YAML: character {char} is not allowed"
+        ) from None
     try:
         node = loader.get_single_node()
         if node is None:
             raise SpecError.single(file, 1, "", "the file is empty; expected a YAML mapping")
         problems: list[Problem] = []
         lines: dict[Path, int] = {(): node.start_mark.line + 1}
-        _walk(node, (), lines, problems, file, [0])
-        if problems:
+        count = [0]
+        _walk(node, (), lines, problems, file, count)
+        if count[0] > _MAX_NODES:
             raise SpecError(problems)
         data = loader.construct_document(node)
     except yaml.MarkedYAMLError as exc:
@@ -63,16 +76,27 @@ def read_yaml(text: str, file: str) -> YamlDocument:
         what = (exc.problem or exc.context or "invalid YAML").strip()
         if "python/" in str(exc) or "could not determine a constructor" in str(exc):
             what = f"tag not allowed (a spec is data, not code): {what}"
+        elif (
+            exc.context
+            and exc.context_mark is not None
+            and mark is not exc.context_mark
+            and exc.context_mark.line != mark.line
+        ):  # e.g. an unclosed '{' found lines later
+            what += f" ({exc.context.strip()} at line {exc.context_mark.line + 1})"
         raise SpecError.single(file, line, "", f"not valid YAML: {what}") from None
     except yaml.YAMLError as exc:
-        raise SpecError.single(file, None, "", f"not valid YAML: {exc}") from None
+        raise SpecError.single(
+            file, None, "", f"not valid YAML: {' '.join(str(exc).split())}"
+        ) from None
     except RecursionError:
         raise SpecError.single(file, None, "", "YAML nesting is too deep") from None
     finally:
         loader.dispose()
     if not isinstance(data, dict):
-        raise SpecError.single(file, 1, "", f"expected a mapping at the top level, got {type(data).__name__}")
-    return YamlDocument(data, lines, file)
+        raise SpecError.single(
+            file, 1, "", f"expected a mapping at the top level, got {type(data).__name__}"
+        )
+    return YamlDocument(data, lines, file, tuple(problems))
 
 
 _MAX_NODES = 50_000
@@ -82,17 +106,35 @@ def _walk(node, path: Path, lines, problems: list[Problem], file: str, count: li
     count[0] += 1
     if count[0] > _MAX_NODES:
         if count[0] == _MAX_NODES + 1:
-            problems.append(Problem(file, node.start_mark.line + 1, ".".join(path), f"document too large (more than {_MAX_NODES} nodes, aliases included)"))
+            problems.append(
+                Problem(
+                    file,
+                    node.start_mark.line + 1,
+                    ".".join(path),
+                    f"document too large (more than {_MAX_NODES} nodes, aliases included)",
+                )
+            )
         return
     if isinstance(node, yaml.MappingNode):
         seen: set[str] = set()
         for key_node, value_node in node.value:
             key = str(key_node.value)
             if key_node.tag == "tag:yaml.org,2002:merge":
-                problems.append(Problem(file, key_node.start_mark.line + 1, ".".join(path), "YAML merge keys (<<) are not supported"))
+                problems.append(
+                    Problem(
+                        file,
+                        key_node.start_mark.line + 1,
+                        ".".join(path),
+                        "YAML merge keys (<<) are not supported",
+                    )
+                )
                 continue
             if key in seen:
-                problems.append(Problem(file, key_node.start_mark.line + 1, ".".join((*path, key)), "duplicate key"))
+                problems.append(
+                    Problem(
+                        file, key_node.start_mark.line + 1, ".".join((*path, key)), "duplicate key"
+                    )
+                )
             seen.add(key)
             lines[(*path, key)] = key_node.start_mark.line + 1
             _walk(value_node, (*path, key), lines, problems, file, count)

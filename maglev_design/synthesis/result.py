@@ -89,8 +89,13 @@ class Discretization:
 
     def to_json(self) -> dict:
         tf = self.tf.to_json()
-        out = {"method": self.method, "dt": self.dt, "num": tf["num"], "den": tf["den"],
-               "difference_equation": self.difference_equation}
+        out = {
+            "method": self.method,
+            "dt": self.dt,
+            "num": tf["num"],
+            "den": tf["den"],
+            "difference_equation": self.difference_equation,
+        }
         if self.prewarp is not None:
             out["prewarp"] = self.prewarp
         if self.sampled_loop is not None:
@@ -107,7 +112,11 @@ class Table:
     rows: tuple[tuple[str, ...], ...]
 
     def to_json(self) -> dict:
-        return {"title": self.title, "columns": list(self.columns), "rows": [list(r) for r in self.rows]}
+        return {
+            "title": self.title,
+            "columns": list(self.columns),
+            "rows": [list(r) for r in self.rows],
+        }
 
 
 @dataclass(frozen=True)
@@ -140,7 +149,11 @@ class DesignResult:
                 gains[key] = complex_json(value)
             else:
                 gains[key] = value
-        out: dict = {"kind": self.kind, "plane": self.plane, "feedback": "positive" if self.feedback_sign > 0 else "negative"}
+        out: dict = {
+            "kind": self.kind,
+            "plane": self.plane,
+            "feedback": "positive" if self.feedback_sign > 0 else "negative",
+        }
         if self.target is not None:
             out["target"] = self.target.to_json()
         if self.controller is not None:

@@ -24,7 +24,11 @@ def run_design(ds: DesignSpec, nominal, cases: Sequence = ()) -> DesignResult:
         return _with_cases(result, cases, ds)
     if ds.kind == "state_feedback":
         return _state_feedback(ds, nominal.linear, cases)
-    if ds.kind in ("lead", "lag", "integrator"):  # UNMdP ch. 5-6: cases are closed inside the loop design
+    if ds.kind in (
+        "lead",
+        "lag",
+        "integrator",
+    ):  # UNMdP ch. 5-6: cases are closed inside the loop design
         from maglev_design.synthesis.loop_run import run_loop_design
 
         return run_loop_design(ds, nominal, cases)
@@ -41,8 +45,11 @@ def target_of(ds: DesignSpec, required: bool = True) -> Target | None:
     given = {k: o[k] for k in keys if k in o}
     if not given:
         if required:
-            raise DesignError(f"design '{ds.name}' ({ds.kind}) needs a target: overshoot + settling_time, "
-                              "zeta + wn, or poles", design=ds.name)
+            raise DesignError(
+                f"design '{ds.name}' ({ds.kind}) needs a target: overshoot + settling_time, "
+                "zeta + wn, or poles",
+                design=ds.name,
+            )
         return None
     return design_target(**given, settling_constant=o.get("settling_constant", 4.6))
 
@@ -54,12 +61,16 @@ def sample_time(ds: DesignSpec, source, *, required: bool):
     value = ds.options.get("sample_time")
     if value is None:
         if required:
-            raise DesignError(f"design '{ds.name}' needs a sample_time (fixed, or {{rule: wn_multiple}})",
-                              design=ds.name)
+            raise DesignError(
+                f"design '{ds.name}' needs a sample_time (fixed, or {{rule: wn_multiple}})",
+                design=ds.name,
+            )
         return None, None
     if isinstance(value, dict):
         rule = {"wn_multiple": "wn_multiple", "bandwidth_multiple": "bandwidth"}[value["rule"]]
-        st = sample_time_from_rule(source, rule=rule, factor=value["factor"], digits=value["digits"])
+        st = sample_time_from_rule(
+            source, rule=rule, factor=value["factor"], digits=value["digits"]
+        )
         return st.T, st
     return float(value), None
 
@@ -76,9 +87,13 @@ def _root_locus(ds: DesignSpec, plant: TransferFunction) -> DesignResult:
     elif ds.kind == "pi":
         result = rootlocus.design_pi(plant, target_of(ds, required=False), zero=o.get("zero"))
     elif ds.kind == "pd":
-        result = rootlocus.design_pd(plant, target_of(ds), steady_state_error=o.get("steady_state_error"))
+        result = rootlocus.design_pd(
+            plant, target_of(ds), steady_state_error=o.get("steady_state_error")
+        )
     else:
-        result = rootlocus.design_pid(plant, target_of(ds), split=o.get("zero_split", 0.49), zero=o.get("zero"))
+        result = rootlocus.design_pid(
+            plant, target_of(ds), split=o.get("zero_split", 0.49), zero=o.get("zero")
+        )
     return _discretized(ds, result, plant)
 
 
@@ -88,17 +103,23 @@ def _root_locus_z(ds: DesignSpec, plant: TransferFunction) -> DesignResult:
     from maglev_design.synthesis.targets import to_z
 
     if ds.kind != "pid":
-        raise DesignError(f"the z-plane design is implemented for kind 'pid' (ESPE ch. 3.3), not '{ds.kind}'",
-                          design=ds.name)
+        raise DesignError(
+            f"the z-plane design is implemented for kind 'pid' (ESPE ch. 3.3), not '{ds.kind}'",
+            design=ds.name,
+        )
     if ds.options.get("zero") is not None:
         raise DesignError("'zero' is supported for the s-plane pid only", design=ds.name)
     target = target_of(ds)
     T, st = sample_time(ds, target.poles, required=True)
     plant_z = discretize(plant, T, "zoh")
-    result = rootlocus.design_pid_z(plant_z, to_z(target, T), split=ds.options.get("zero_split", 0.49))
+    result = rootlocus.design_pid_z(
+        plant_z, to_z(target, T), split=ds.options.get("zero_split", 0.49)
+    )
     result = dataclasses.replace(result, kind=ds.kind)  # the contract: kind "pid", plane "z"
-    notes = (f"plant discretised with ZOH at T = {T:g} s: G(z) zeros {_roots(plant_z.zeros())}, "
-             f"poles {_roots(plant_z.poles())}, gain {plant_z.monic().leading_gain:.5g}",)
+    notes = (
+        f"plant discretised with ZOH at T = {T:g} s: G(z) zeros {_roots(plant_z.zeros())}, "
+        f"poles {_roots(plant_z.poles())}, gain {plant_z.monic().leading_gain:.5g}",
+    )
     extra = {"plant_z": plant_z.to_json()}
     if st is not None:
         extra["sample_time"] = st.to_json()
@@ -125,7 +146,9 @@ def _discretized(ds: DesignSpec, result: DesignResult, plant: TransferFunction) 
         try:
             result = discretize_design(result, T, [m["method"]], prewarp=m.get("prewarp"))
         except DesignError as exc:  # one impossible method (ZOH of a PD) does not sink the design
-            result = dataclasses.replace(result, warnings=result.warnings + (f"{m['method']}: {exc.reason}",))
+            result = dataclasses.replace(
+                result, warnings=result.warnings + (f"{m['method']}: {exc.reason}",)
+            )
     return _sampled_loops(result, plant)
 
 
@@ -145,14 +168,18 @@ def _sampled_loops(result: DesignResult, plant: TransferFunction) -> DesignResul
     for d in result.discrete:
         G = held.setdefault(d.dt, discretize(plant, d.dt, "zoh"))
         C = d.tf
-        char = np.polyadd(np.polymul(C.den, G.den), -result.feedback_sign * np.polymul(C.num, G.num))
+        char = np.polyadd(
+            np.polymul(C.den, G.den), -result.feedback_sign * np.polymul(C.num, G.num)
+        )
         poles = tuple(complex(p) for p in np.roots(char))
         stable = is_stable(poles, d.dt)
         discrete.append(dataclasses.replace(d, sampled_loop=ClosedLoop(poles, stable)))
         if not stable:
             worst = max(abs(p) for p in poles)
-            warnings.append(f"{d.method} at T = {d.dt:g} s: the sampled loop (controller around the ZOH plant) "
-                            f"is unstable, largest |z| = {worst:.4g}; shorten T or design in the z-plane (plane: z)")
+            warnings.append(
+                f"{d.method} at T = {d.dt:g} s: the sampled loop (controller around the ZOH plant) "
+                f"is unstable, largest |z| = {worst:.4g}; shorten T or design in the z-plane (plane: z)"
+            )
     return dataclasses.replace(result, discrete=tuple(discrete), warnings=tuple(warnings))
 
 
@@ -185,7 +212,11 @@ def _with_cases(result: DesignResult, cases: Sequence, ds: DesignSpec) -> Design
         poles = tuple(complex(p) for p in np.roots(char))
         stable = is_stable(poles, C.dt)
         closed = TransferFunction(loop.num, char, C.dt)
-        step = step_figures(closed.to_control(), ds.options.get("settling_band", 0.02)) if stable else None
+        step = (
+            step_figures(closed.to_control(), ds.options.get("settling_band", 0.02))
+            if stable
+            else None
+        )
         cl = ClosedLoop(poles, stable, step)
         out.append({"name": case.name, "parameters": case.overrides, "closed_loop": cl.to_json()})
     return dataclasses.replace(result, extra={**result.extra, "cases": out})
@@ -196,8 +227,10 @@ def _state_feedback(ds: DesignSpec, linear, cases: Sequence) -> DesignResult:
     from maglev_design.synthesis.statefeedback import design_state_feedback
 
     if linear.ss is None:
-        raise DesignError("state feedback needs a state-space plant (a nonlinear model or plant.state_space)",
-                          design=ds.name)
+        raise DesignError(
+            "state feedback needs a state-space plant (a nonlinear model or plant.state_space)",
+            design=ds.name,
+        )
     o = ds.options
     target = target_of(ds)
     dts: tuple = o.get("sample_times") or ((o["sample_time"],) if "sample_time" in o else ())
@@ -205,16 +238,28 @@ def _state_feedback(ds: DesignSpec, linear, cases: Sequence) -> DesignResult:
         from maglev_design.synthesis.sampling import sample_time_from_rule
 
         rule = dts[0]
-        st = sample_time_from_rule(target.poles, rule={"wn_multiple": "wn_multiple"}.get(rule["rule"], "bandwidth"),
-                                   factor=rule["factor"], digits=rule["digits"])
+        st = sample_time_from_rule(
+            target.poles,
+            rule={"wn_multiple": "wn_multiple"}.get(rule["rule"], "bandwidth"),
+            factor=rule["factor"],
+            digits=rule["digits"],
+        )
         dts = (st.T,)
     if ds.plane == "z" and not dts:
-        raise DesignError("a z-plane state-feedback design needs sample_time or sample_times", design=ds.name)
+        raise DesignError(
+            "a z-plane state-feedback design needs sample_time or sample_times", design=ds.name
+        )
     if ds.plane == "s" and dts:
-        raise DesignError("sample times are given but plane is 's'; set plane: z for a discrete design",
-                          design=ds.name)
-    kwargs = dict(method=o.get("method", "ackermann"), integral=o.get("integral", False),
-                  state_names=linear.states, design=ds.name)
+        raise DesignError(
+            "sample times are given but plane is 's'; set plane: z for a discrete design",
+            design=ds.name,
+        )
+    kwargs = dict(
+        method=o.get("method", "ackermann"),
+        integral=o.get("integral", False),
+        state_names=linear.states,
+        design=ds.name,
+    )
     extra = o.get("extra_poles")
     if extra is not None:
         if "multiple" in extra:
@@ -224,7 +269,9 @@ def _state_feedback(ds: DesignSpec, linear, cases: Sequence) -> DesignResult:
     ip = o.get("integral_pole")
     if ip is not None:
         zeta, wn = target.zeta, target.wn
-        kwargs["integral_pole"] = (-ip["multiple"] * zeta * wn) if "multiple" in ip else ip["poles"][0]
+        kwargs["integral_pole"] = (
+            (-ip["multiple"] * zeta * wn) if "multiple" in ip else ip["poles"][0]
+        )
     obs = o.get("observer")
     if obs is not None:
         kwargs["observer"] = obs["form"]
@@ -238,15 +285,26 @@ def _state_feedback(ds: DesignSpec, linear, cases: Sequence) -> DesignResult:
     main = dataclasses.replace(main, target=target)
     if len(results) > 1:
         rows = tuple(
-            (f"{r.state_feedback['dt'] * 1e3:g} ms", ", ".join(f"{k:.5g}" for k in _row(r.state_feedback["K"])),
-             f"{r.state_feedback['Nbar']:.5g}", "stable" if r.closed_loop and r.closed_loop.stable else "UNSTABLE")
+            (
+                f"{r.state_feedback['dt'] * 1e3:g} ms",
+                ", ".join(f"{k:.5g}" for k in _row(r.state_feedback["K"])),
+                f"{r.state_feedback['Nbar']:.5g}",
+                "stable" if r.closed_loop and r.closed_loop.stable else "UNSTABLE",
+            )
             for r in results
         )
-        sweep = [{"dt": r.state_feedback["dt"], "state_feedback": dict(r.state_feedback),
-                  "closed_loop": r.closed_loop.to_json() if r.closed_loop else None} for r in results]
+        sweep = [
+            {
+                "dt": r.state_feedback["dt"],
+                "state_feedback": dict(r.state_feedback),
+                "closed_loop": r.closed_loop.to_json() if r.closed_loop else None,
+            }
+            for r in results
+        ]
         table = Table("Gains per sample time", ("T", "K", "Nbar", "closed loop"), rows)
-        main = dataclasses.replace(main, tables=main.tables + (table,),
-                                   extra={**main.extra, "per_sample_time": sweep})
+        main = dataclasses.replace(
+            main, tables=main.tables + (table,), extra={**main.extra, "per_sample_time": sweep}
+        )
     return main
 
 
