@@ -197,7 +197,7 @@ def compare_reference(res: StageResult, reference: dict[str, float]) -> list[str
     >>> compare_reference(st, {"R300": 459e3})[0]
     'reference R300 = 459 kΩ: E192 value, not in E96 (ideal 454.5 kΩ, chosen here 453 kΩ)'
     """
-    from maglev_design.emit.components import value_text
+    from maglev_design.formatting import value_text
 
     comps = {c.ref: c for c in res.components}
     out = []

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from maglev_design.emit.components import part_counts, stage_rows, value_text
-from maglev_design.emit.text import num
+from maglev_design.formatting import num
 
 _UNITS = {"rad/s": "rad/s", "Hz": "Hz", "V": "V", "s": "s", "deg": "°", "": ""}
 

@@ -17,6 +17,7 @@ import io
 from collections import Counter
 
 from maglev_design.circuits import series as eseries
+from maglev_design.formatting import value_text
 
 BOM_COLUMNS = ("ref", "stage", "value", "unit", "series", "tolerance")
 
@@ -24,31 +25,6 @@ BOM_COLUMNS = ("ref", "stage", "value", "unit", "series", "tolerance")
 def _tol(c: dict) -> str:
     t = c.get("tolerance")
     return "" if t is None else f"{100 * t:g}%"
-
-
-def value_text(value: float, unit: str) -> str:
-    """``1.1 kΩ`` / ``22 µF`` style engineering text.
-
-    Examples
-    --------
-    >>> value_text(21500.0, "ohm"), value_text(2.2e-5, "F"), value_text(2.7e-10, "F")
-    ('21.5 kΩ', '22 µF', '270 pF')
-    """
-    prefixes = [
-        (1e9, "G"),
-        (1e6, "M"),
-        (1e3, "k"),
-        (1.0, ""),
-        (1e-3, "m"),
-        (1e-6, "µ"),
-        (1e-9, "n"),
-        (1e-12, "p"),
-    ]
-    sym = {"ohm": "Ω", "F": "F"}.get(unit, unit)
-    for scale, p in prefixes:
-        if abs(value) >= scale * 0.9995:
-            return f"{value / scale:.4g} {p}{sym}"
-    return f"{value:.4g} {sym}"
 
 
 def bom_csv(doc: dict) -> str:

@@ -11,7 +11,7 @@ import sys
 from rich.console import Console
 from rich.table import Table
 
-from maglev_design.emit.text import complex_str, num, poly_str, roots_str, tf_str, zpk_str
+from maglev_design.formatting import complex_str, num, poly_str, roots_str, tf_str, zpk_str
 from maglev_design.spec.units import format_quantity
 
 

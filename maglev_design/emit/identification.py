@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from maglev_design.emit.text import num
+from maglev_design.formatting import num
 from maglev_design.spec.units import format_quantity
 
 

@@ -13,7 +13,7 @@ import html
 import json
 from dataclasses import dataclass, field
 
-from maglev_design.emit.text import num, roots_str, tf_str
+from maglev_design.formatting import num, roots_str, tf_str
 
 PLOTS = ("rlocus", "bode", "nyquist", "pzmap")
 

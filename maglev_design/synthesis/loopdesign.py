@@ -814,7 +814,7 @@ def step_response_figures(
 
 
 def _case_row(label: str, poles, cl: ClosedLoop, plane: str) -> tuple[str, ...]:
-    from maglev_design.emit.text import roots_str
+    from maglev_design.formatting import roots_str
 
     st = cl.step
     return (

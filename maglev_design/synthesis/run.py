@@ -184,7 +184,7 @@ def _sampled_loops(result: DesignResult, plant: TransferFunction) -> DesignResul
 
 
 def _roots(roots) -> str:
-    from maglev_design.emit.text import roots_str
+    from maglev_design.formatting import roots_str
 
     return roots_str(complex_json(roots))
 

@@ -1,4 +1,7 @@
-"""Plain-text formatting of numbers, polynomials and transfer functions (no rich, no numpy)."""
+"""Plain-text formatting of numbers, polynomials, transfer functions and component values.
+
+Shared by the core (explanations in notes and tables) and ``emit/``; no rich, no numpy.
+"""
 
 from __future__ import annotations
 
@@ -125,3 +128,28 @@ def tf_str(num_c, den_c, var: str = "s", digits: int = 5) -> str:
     if len([c for c in num_c if c]) > 1:
         top = f"({top})"
     return f"{top} / {bottom}" if " " not in bottom else f"{top} / ({bottom})"
+
+
+def value_text(value: float, unit: str) -> str:
+    """``1.1 kΩ`` / ``22 µF`` style engineering text.
+
+    Examples
+    --------
+    >>> value_text(21500.0, "ohm"), value_text(2.2e-5, "F"), value_text(2.7e-10, "F")
+    ('21.5 kΩ', '22 µF', '270 pF')
+    """
+    prefixes = [
+        (1e9, "G"),
+        (1e6, "M"),
+        (1e3, "k"),
+        (1.0, ""),
+        (1e-3, "m"),
+        (1e-6, "µ"),
+        (1e-9, "n"),
+        (1e-12, "p"),
+    ]
+    sym = {"ohm": "Ω", "F": "F"}.get(unit, unit)
+    for scale, p in prefixes:
+        if abs(value) >= scale * 0.9995:
+            return f"{value / scale:.4g} {p}{sym}"
+    return f"{value:.4g} {sym}"
