@@ -27,6 +27,7 @@ class LinearModel:
     ss: StateSpace | None
     tf: TransferFunction  # first output / first input
     symbolic: dict[str, str] = field(default_factory=dict)  # "a21" -> closed form
+    units: dict[str, str] = field(default_factory=dict)  # state/input/output name -> SI unit
 
     @property
     def poles(self) -> tuple[complex, ...]:

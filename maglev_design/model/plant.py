@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -95,7 +96,8 @@ class PlantBuilder:
             lin = linearize(self._sym, self._jac, eq.values, values, names, self._symbolic)
         except ModelError as exc:
             raise _located(exc, spec, *exc.key.split(".")) from None
-        return PlantPoint(values, eq, lin, blocks)
+        units = {s.name: s.unit for s in model.states + model.inputs + model.outputs}
+        return PlantPoint(values, eq, dataclasses.replace(lin, units=units), blocks)
 
 
 def _located(exc: ModelError, spec: Spec, *path: str) -> ModelError:

@@ -258,6 +258,10 @@ def _state_feedback(ds: DesignSpec, linear, cases: Sequence) -> DesignResult:
         method=o.get("method", "ackermann"),
         integral=o.get("integral", False),
         state_names=linear.states,
+        state_units=[linear.units.get(n, "") for n in linear.states] if linear.units else None,
+        input_unit=(linear.units.get(linear.inputs[0], "1") or "1")
+        if linear.units and linear.inputs
+        else "1",
         design=ds.name,
     )
     extra = o.get("extra_poles")
