@@ -47,9 +47,6 @@ N = 2000
 UPDATE = os.environ.get("MAGLEV_UPDATE_GOLDEN") == "1"
 needs_gcc = pytest.mark.skipif(GCC is None, reason="gcc is not installed (CI installs it)")
 
-#: measured errors, printed at the end (pytest -s) and asserted per test
-MEASURED: dict[str, float] = {}
-
 
 # == documents ==================================================================================
 def live_document(name: str, only: tuple[str, ...] = ()) -> dict:
@@ -284,7 +281,6 @@ def check_float_export(tmp_path, doc, precision, tol, tag):
     assert export.controllers, "no discrete controller exported"
     inputs = float_inputs()
     out = build_and_run(tmp_path, export, inputs)
-    worst = 0.0
     for c in export.controllers:
         a_full = np.concatenate([c.a, np.zeros(max(0, 1 - len(c.a)))])
         for key, x in inputs.items():
@@ -295,13 +291,9 @@ def check_float_export(tmp_path, doc, precision, tol, tag):
             for form, ref in models.items():
                 got = out[f"{c.name} {form} {key}"]
                 err = rel_error(got, ref)
-                worst = max(worst, err)
                 assert err <= tol, f"{c.name} {form} {key}: relative error {err:.3g} > {tol}"
                 # and against the exact (double) controller: arithmetic plus coefficient rounding
                 err_exact = rel_error(got, exact)
-                MEASURED[f"{tag} vs exact coefficients"] = max(
-                    MEASURED.get(f"{tag} vs exact coefficients", 0.0), err_exact
-                )
                 assert err_exact <= 10 * tol, (
                     f"{c.name} {form} {key}: {err_exact:.3g} from the exact controller"
                 )
@@ -322,7 +314,6 @@ def check_float_export(tmp_path, doc, precision, tol, tag):
                 xi += x[0] - r
             ref.append(u)
         err = rel_error(out[f"{s.name} law"], np.array(ref))
-        worst = max(worst, err)
         assert err <= sf_tol, f"{s.name}: relative error {err:.3g}"
         if s.regulator is not None:
             A, B, C, D = (np.asarray(s.regulator[k], float) for k in "ABCD")
@@ -338,7 +329,6 @@ def check_float_export(tmp_path, doc, precision, tol, tag):
             assert err <= (1e-9 if precision == "double" else 1e-3), (
                 f"{s.name} regulator: {err:.3g}"
             )
-    MEASURED[tag] = worst
     return export, out
 
 
@@ -448,8 +438,6 @@ def test_fixed_point_bit_exact(tmp_path, docs, precision):
                 got = np.asarray(model_sos, float)
                 if np.max(np.abs(ideal)) < 0.9 * 2**frac:
                     worst_ideal = max(worst_ideal, rel_error(got, ideal))
-    MEASURED[f"{precision} vs quantised model"] = 0.0
-    MEASURED[f"{precision} vs ideal (stable)"] = worst_ideal
     assert worst_ideal < (2e-2 if precision == "q15" else 1e-6)
     pid = next(c for c in export.controllers if c.name == "pid_backward_euler")
     if precision == "q15":  # the zeros 0.98, 0.99 of the PID quantise onto its integrator pole

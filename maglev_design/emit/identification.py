@@ -186,7 +186,9 @@ def plot_identification(section: dict, directory: Path) -> list[Path]:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError as exc:  # pragma: no cover - depends on the installation
-        raise PlotUnavailable("--plot needs matplotlib (a dependency of maglev-design): pip install matplotlib") from exc
+        raise PlotUnavailable(
+            "--plot needs matplotlib (a dependency of maglev-design): pip install matplotlib"
+        ) from exc
     import numpy as np
 
     from maglev_design.identify.run import predict
