@@ -23,6 +23,13 @@ from functools import cache
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# Property tests explore with a fixed seed (derandomize): CI must not turn red on a case it happens to
+# draw today. Run `pytest --hypothesis-seed=N` (or set MAGLEV_HYPOTHESIS=explore) to search anew.
+settings.register_profile("maglev", derandomize=True, deadline=None)
+settings.register_profile("explore", deadline=None)
+settings.load_profile("explore" if os.environ.get("MAGLEV_HYPOTHESIS") == "explore" else "maglev")
 
 ROOT = Path(__file__).parent.parent
 SPECS = ROOT / "specs"
