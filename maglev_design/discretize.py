@@ -111,6 +111,24 @@ def substitute(
     >>> [round(c, 6) for c in h.num], [round(c, 6) for c in h.den]
     ([0.1], [1.0, -0.9])
     """
+    num, den = substituted_polynomials(tf, alpha, beta)
+    return TransferFunction(num, den, dt).monic()
+
+
+def substituted_polynomials(
+    tf: TransferFunction, alpha: Iterable[float], beta: Iterable[float]
+) -> tuple[np.ndarray, np.ndarray]:
+    """Numerator and denominator of ``tf`` with its variable replaced by ``alpha/beta``, cleared.
+
+    The raw polynomials of :func:`substitute` (no trimming, no normalisation); the w-plane maps
+    (``synthesis/wplane.py``) use them too.
+
+    Examples
+    --------
+    >>> num, den = substituted_polynomials(TransferFunction((1.0,), (1.0, 1.0)), (1.0, -1.0), (0.1,))
+    >>> num.tolist(), den.tolist()
+    ([0.1], [1.0, -0.9])
+    """
     alpha, beta = np.asarray(list(alpha), float), np.asarray(list(beta), float)
     order = max(len(tf.num), len(tf.den)) - 1
 
@@ -121,7 +139,7 @@ def substitute(
             total = np.polyadd(total, c * term)
         return total
 
-    return TransferFunction(cleared(tf.num), cleared(tf.den), dt).monic()
+    return cleared(tf.num), cleared(tf.den)
 
 
 def matched(tf: TransferFunction, dt: float) -> TransferFunction:

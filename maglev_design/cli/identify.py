@@ -14,22 +14,13 @@ from maglev_design.cli.console import IMPOSSIBLE, INVALID, OK, err, out, run_com
 
 def build_document(spec) -> tuple[dict, dict]:
     """The JSON document of ``--json`` and the failed fits (``fit (method) -> reason``)."""
-    from maglev_design import __version__
-    from maglev_design.emit.document import SCHEMA_VERSION
+    from maglev_design.emit.document import document_header
     from maglev_design.emit.identification import identification_json
     from maglev_design.identify import identify
 
     ident = identify(spec)
     doc = {
-        "schema_version": SCHEMA_VERSION,
-        "tool": {"name": "maglev-design", "version": __version__},
-        "spec": {
-            "name": spec.name,
-            "file": spec.file,
-            "sha256": spec.sha256,
-            "description": spec.description,
-            "source": spec.source,
-        },
+        **document_header(spec),
         "identification": identification_json(ident, spec),
     }
     return doc, ident.failed

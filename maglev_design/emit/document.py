@@ -92,6 +92,21 @@ def design_json(result) -> dict:
     return result.to_json()
 
 
+def document_header(spec) -> dict:
+    """``schema_version``, ``tool`` and ``spec``: the head every JSON document of the CLI shares."""
+    return {
+        "schema_version": SCHEMA_VERSION,
+        "tool": {"name": "maglev-design", "version": __version__},
+        "spec": {
+            "name": spec.name,
+            "file": spec.file,
+            "sha256": spec.sha256,
+            "description": spec.description,
+            "source": spec.source,
+        },
+    }
+
+
 def build_document(run: DesignRun, overrides: tuple[str, ...] = ()) -> dict:
     """The whole document for one design run (plain JSON types only)."""
     spec = run.spec
@@ -106,20 +121,11 @@ def build_document(run: DesignRun, overrides: tuple[str, ...] = ()) -> dict:
     if nominal.equilibrium is not None:
         notes += list(nominal.equilibrium.notes)
     for name, d in run.designs.items():
-        if not isinstance(
-            d, DesignError
-        ):  # impossible designs are under "error", not repeated here
+        # impossible designs are under "error", not repeated here
+        if not isinstance(d, DesignError):
             warnings += [f"design '{name}': {w}" for w in d.warnings]
     doc = {
-        "schema_version": SCHEMA_VERSION,
-        "tool": {"name": "maglev-design", "version": __version__},
-        "spec": {
-            "name": spec.name,
-            "file": spec.file,
-            "sha256": spec.sha256,
-            "description": spec.description,
-            "source": spec.source,
-        },
+        **document_header(spec),
         "overrides": list(overrides),
         "parameters": {k: float(v) for k, v in nominal.values.items()},
         "units": units,

@@ -48,19 +48,11 @@ def save(data: bytes, path: Path) -> None:
 
 def nominal_loop(design_run, name: str):
     """``(result, law, LinearLoop)`` of design ``name`` on the nominal linear plant."""
-    from maglev_design.errors import DesignError, UsageError
-    from maglev_design.sim.closed_loop import law_of, loop_structure
+    from maglev_design.errors import UsageError
+    from maglev_design.sim.closed_loop import designed, law_of, loop_structure
     from maglev_design.sim.law import linear_loop, series
 
-    result = design_run.designs.get(name)
-    if result is None:
-        raise UsageError(
-            f"--design {name}: no such design (designs: {', '.join(design_run.designs) or 'none'})"
-        )
-    if isinstance(result, DesignError):
-        raise DesignError(
-            f"design '{name}' cannot be met, nothing to plot: {result.reason}", design=name
-        )
+    result = designed(design_run, name, "plot")
     nominal = design_run.nominal
     if nominal.linear.ss is None:
         raise UsageError("plots need a state-space plant (a nonlinear model or plant.state_space)")

@@ -667,6 +667,23 @@ def default_t_end(result) -> float:
     return float(min(max(_default_horizon(poles, dt, 0.02), 0.5), 20.0))
 
 
+def designed(design_run, name: str, purpose: str):
+    """The computed design ``name`` of a run, or the error a command reports for it.
+
+    ``purpose`` ends the message (``"simulate"`` -> "... nothing to simulate: <reason>").
+    """
+    result = design_run.designs.get(name)
+    if result is None:
+        raise UsageError(
+            f"--design {name}: no such design (designs: {', '.join(design_run.designs) or 'none'})"
+        )
+    if isinstance(result, DesignError):
+        raise DesignError(
+            f"design '{name}' cannot be met, nothing to {purpose}: {result.reason}", design=name
+        )
+    return result
+
+
 def simulate_design(
     design_run,
     name: str,
@@ -696,15 +713,7 @@ def simulate_design(
     0.41
     """
     spec = design_run.spec
-    result = design_run.designs.get(name)
-    if result is None:
-        raise UsageError(
-            f"--design {name}: no such design (designs: {', '.join(design_run.designs) or 'none'})"
-        )
-    if isinstance(result, DesignError):
-        raise DesignError(
-            f"design '{name}' cannot be met, nothing to simulate: {result.reason}", design=name
-        )
+    result = designed(design_run, name, "simulate")
     plant = plant or NonlinearPlant(spec)
     points = [design_run.nominal] + ([c.point for c in design_run.cases] if cases else [])
     labels = ("nominal", *(c.name for c in design_run.cases)) if cases else ("nominal",)

@@ -499,19 +499,10 @@ def run_sweep(
     >>> res = run_sweep(run(spec, only=("pd",)), "pd", [parse_axis("m=30g..60g:5", spec)])  # doctest: +SKIP
     >>> res.stable.tolist()  # doctest: +SKIP
     """
-    from maglev_design.errors import DesignError
-    from maglev_design.sim.closed_loop import default_t_end, law_of, loop_structure
+    from maglev_design.sim.closed_loop import default_t_end, designed, law_of, loop_structure
 
     spec = design_run.spec
-    result = design_run.designs.get(name)
-    if result is None:
-        raise UsageError(
-            f"--design {name}: no such design (designs: {', '.join(design_run.designs) or 'none'})"
-        )
-    if isinstance(result, DesignError):
-        raise DesignError(
-            f"design '{name}' cannot be met, nothing to sweep: {result.reason}", design=name
-        )
+    result = designed(design_run, name, "sweep")
     fwd, fbk, _ = loop_structure(spec, name)
     plant = NonlinearPlant(spec)
     law = law_of(design_run, name, plant.n, implementation=implementation)

@@ -9,6 +9,8 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Sequence
 
+import numpy as np
+
 from maglev_design.errors import DesignError
 from maglev_design.lti import TransferFunction, complex_json
 from maglev_design.spec.schema import DesignSpec
@@ -158,20 +160,15 @@ def _sampled_loops(result: DesignResult, plant: TransferFunction) -> DesignResul
     A continuous design discretised by a rule of thumb (backward Euler at 1 ms) is only as good as
     the sampled loop: the hold adds about T/2 of delay, which a lightly damped design may not bear.
     """
-    import numpy as np
-
     from maglev_design.analysis import is_stable
     from maglev_design.discretize import discretize
+    from maglev_design.synthesis.loops import closed_loop_poles
 
     held: dict[float, TransferFunction] = {}
     discrete, warnings = [], list(result.warnings)
     for d in result.discrete:
         G = held.setdefault(d.dt, discretize(plant, d.dt, "zoh"))
-        C = d.tf
-        char = np.polyadd(
-            np.polymul(C.den, G.den), -result.feedback_sign * np.polymul(C.num, G.num)
-        )
-        poles = tuple(complex(p) for p in np.roots(char))
+        poles = closed_loop_poles(d.tf * G, 1.0, result.feedback_sign)
         stable = is_stable(poles, d.dt)
         discrete.append(dataclasses.replace(d, sampled_loop=ClosedLoop(poles, stable)))
         if not stable:
@@ -194,6 +191,7 @@ def _with_cases(result: DesignResult, cases: Sequence, ds: DesignSpec) -> Design
     if not cases or result.controller is None:
         return result
     from maglev_design.analysis import is_stable, step_figures
+    from maglev_design.synthesis.loops import characteristic
 
     out = []
     for case in cases:
@@ -204,11 +202,7 @@ def _with_cases(result: DesignResult, cases: Sequence, ds: DesignSpec) -> Design
 
             G = discretize(G, C.dt, "zoh")
         loop = C * G
-        sign = result.feedback_sign
-        # characteristic polynomial den_C·den_G - sign·num_C·num_G (sign -1: negative feedback)
-        import numpy as np
-
-        char = np.polyadd(np.polymul(C.den, G.den), -sign * np.polymul(C.num, G.num))
+        char = characteristic(loop, 1.0, result.feedback_sign)  # den - sign·num (sign -1: negative)
         poles = tuple(complex(p) for p in np.roots(char))
         stable = is_stable(poles, C.dt)
         closed = TransferFunction(loop.num, char, C.dt)

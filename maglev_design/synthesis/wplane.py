@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 
+from maglev_design.discretize import substituted_polynomials
 from maglev_design.lti import TransferFunction
 
 
@@ -50,17 +51,7 @@ def to_w(tf_z: TransferFunction) -> TransferFunction:
     if tf_z.dt is None:
         raise ValueError("to_w needs a discrete-time transfer function")
     T = tf_z.dt
-    alpha, beta = np.array([T / 2, 1.0]), np.array([-T / 2, 1.0])
-    order = max(len(tf_z.num), len(tf_z.den)) - 1
-
-    def cleared(coeffs: tuple[float, ...]) -> np.ndarray:
-        total = np.zeros(1)
-        for power, c in enumerate(reversed(coeffs)):
-            term = np.polymul(_polypow(alpha, power), _polypow(beta, order - power))
-            total = np.polyadd(total, c * term)
-        return total
-
-    num, den = cleared(tf_z.num), cleared(tf_z.den)
+    num, den = substituted_polynomials(tf_z, (T / 2, 1.0), (-T / 2, 1.0))
     num, den = _strip(num), _strip(den)
     return TransferFunction(num, den).monic()
 
@@ -152,13 +143,6 @@ def error_equation(
         f"{text} {'+' if sign > 0 else '-'} {term}" if text else (term if sign > 0 else f"-{term}")
     )
     return f"{error}[n] = {text}"
-
-
-def _polypow(p: np.ndarray, n: int) -> np.ndarray:
-    out = np.ones(1)
-    for _ in range(n):
-        out = np.polymul(out, p)
-    return out
 
 
 def _strip(p: np.ndarray) -> np.ndarray:
