@@ -25,6 +25,7 @@ Peak memory of a design: <= 120 MiB.
 from __future__ import annotations
 
 import argparse
+import compileall
 import os
 import shutil
 import statistics
@@ -148,7 +149,9 @@ def main() -> None:
     if peer is None:
         print("note: octave-cli or ../shared/peers/octave missing: ratios to Octave are not shown")
     tmp = Path(tempfile.mkdtemp(prefix="maglev-bench-"))
+    compileall.compile_dir(ROOT / "maglev_design", quiet=1)
     env = {**os.environ, "MAGLEV_CACHE_DIR": str(tmp / "cache")}
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     py_peer = (
         [sys.executable, str(PEERS / "espe_pycontrol.py")]
         if (PEERS / "espe_pycontrol.py").exists()
@@ -182,15 +185,21 @@ def report(label: str, ours, theirs) -> None:
     if theirs:
         o_wall = statistics.median(r[0] for r in theirs)
         o_cpu = statistics.median(r[1] for r in theirs)
-        ratio = cpu / o_cpu
-        budget = BUDGET.get(label)
-        verdict = (
-            ""
-            if budget is None
-            else ("  within budget" if ratio <= budget else f"  OVER budget {budget}x")
+        ratio, wall_ratio = cpu / o_cpu, wall / o_wall
+        line += (
+            f"   Octave cpu {o_cpu:6.3f} s wall {o_wall:6.3f} s"
+            f"   ratio cpu {ratio:5.2f}x wall {wall_ratio:5.2f}x{verdict(label, ratio, wall_ratio)}"
         )
-        line += f"   Octave cpu {o_cpu:6.3f} s wall {o_wall:6.3f} s   ratio cpu {ratio:5.2f}x wall {wall / o_wall:5.2f}x{verdict}"
     print(line, flush=True)
+
+
+def verdict(label: str, cpu_ratio: float, wall_ratio: float) -> str:
+    """Budget verdict of a row: both the CPU and the wall ratio must be within it."""
+    budget = BUDGET.get(label)
+    if budget is None:
+        return ""
+    over = [name for name, r in (("cpu", cpu_ratio), ("wall", wall_ratio)) if r > budget]
+    return "  within budget" if not over else f"  OVER budget {budget}x ({', '.join(over)})"
 
 
 if __name__ == "__main__":

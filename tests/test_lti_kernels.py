@@ -232,3 +232,26 @@ def test_state_space_zoh_agrees_with_python_control_c2d():
         ref = zoh_state_space(plant, dt, method="control")
         for a, b in zip(ours.arrays(), ref.arrays(), strict=True):
             assert np.allclose(a, b, rtol=1e-13, atol=1e-16)
+
+
+CLI_SCRIPT = """
+import atexit, sys
+heavy = ("pydantic", "control", "scipy.signal", "scipy.linalg", "matplotlib")
+atexit.register(lambda: print("HEAVY", *sorted(m for m in heavy if m in sys.modules)))
+sys.argv = ["maglev", "design", "specs/inteco_mls.yaml", "--json", "--set", "x10=7.7 mm"]
+from maglev_design.cli.app import main
+main()
+"""
+
+
+def test_the_design_command_imports_no_pydantic_nor_the_heavy_libraries(tmp_path):
+    """Structural (not timed): the whole ``maglev design`` command, option parsing included,
+    imports no pydantic (typer 0.29 converted every option through it, about 0.1 s a command) and
+    none of the heavy libraries."""
+    env = {**os.environ, "MAGLEV_CACHE_DIR": str(tmp_path)}
+    run = subprocess.run(
+        [sys.executable, "-c", CLI_SCRIPT], cwd=ROOT, env=env, capture_output=True, text=True
+    )
+    assert run.returncode == 0, run.stderr[-400:]
+    assert json.loads(run.stdout[: run.stdout.rindex("HEAVY")])["designs"]
+    assert run.stdout.strip().splitlines()[-1] == "HEAVY"
