@@ -242,3 +242,56 @@ def test_shipped_specs_load():
         spec = load(text)
         assert spec.parameters and (spec.model is not None)
     assert {d.name for d in load(TEXTS[0]).designs} >= {"pd"}
+
+
+# -- libyaml's route reads exactly what the Python route reads ------------------------------------
+def python_route(text: str):
+    """``read_yaml`` with the libyaml route switched off (PyYAML's pure-Python composer)."""
+    from unittest import mock
+
+    from maglev_design.spec import yamlio
+
+    with mock.patch.object(yamlio, "_read_with_libyaml", lambda text, file: None):
+        try:
+            return yamlio.read_yaml(text, "fuzz.yaml")
+        except SpecError as exc:
+            return exc
+
+
+def same_reading(text: str) -> None:
+    """Where libyaml's route accepts a text, the Python route reads the same data, lines and
+    problems; where it declines, ``read_yaml`` gives what the Python route gives."""
+    from maglev_design.spec.yamlio import _read_with_libyaml
+
+    fast, slow = _read_with_libyaml(text, "fuzz.yaml"), python_route(text)
+    if fast is None:
+        return
+    assert not isinstance(slow, SpecError), (text, slow)
+    assert repr(fast.data) == repr(slow.data)  # repr: a .nan equals itself
+    assert (fast.lines, fast.problems) == (slow.lines, slow.problems)
+
+
+@SETTINGS
+@given(mutated())
+def test_libyaml_route_agrees_on_mutated_specs(text):
+    same_reading(text)
+
+
+@SETTINGS
+@given(st.text(max_size=300))
+def test_libyaml_route_agrees_on_random_text(text):
+    same_reading(text)
+
+
+def test_libyaml_route_reads_the_shipped_specs_and_declines_over_the_limits():
+    from maglev_design.spec import yamlio
+
+    for text in (INTECO.read_text(encoding="utf-8"), EI.read_text(encoding="utf-8")):
+        fast, slow = yamlio._read_with_libyaml(text, "fuzz.yaml"), python_route(text)
+        assert fast is not None and fast == slow
+    deep = "a: " + "[" * (yamlio.MAX_DEPTH + 1) + "]" * (yamlio.MAX_DEPTH + 1)
+    assert yamlio._read_with_libyaml(deep, "x.yaml") is None
+    assert "too deep" in str(python_route(deep))
+    wide = "a: [" + ", ".join(["1"] * 50_001) + "]"
+    assert yamlio._read_with_libyaml(wide, "x.yaml") is None
+    assert "too large" in str(python_route(wide))

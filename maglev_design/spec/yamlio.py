@@ -99,6 +99,9 @@ def read_yaml(text: str, file: str) -> YamlDocument:
     >>> doc.data, doc.lines[("b", "c")]
     ({'a': 1, 'b': {'c': 2}}, 3)
     """
+    fast = _read_with_libyaml(text, file)
+    if fast is not None:
+        return fast
     try:
         loader = _LimitedLoader(text, file)
     except (
@@ -147,6 +150,57 @@ def read_yaml(text: str, file: str) -> YamlDocument:
             file, 1, "", f"expected a mapping at the top level, got {type(data).__name__}"
         )
     return YamlDocument(data, lines, file, tuple(problems))
+
+
+_NODE_EVENTS = (yaml.ScalarEvent, yaml.AliasEvent, yaml.CollectionStartEvent)
+
+
+def _within_limits(events) -> bool:
+    """Whether a stream of parser events stays within ``_MAX_NODES`` nodes and ``MAX_DEPTH``
+    levels, counted as ``_LimitedLoader.compose_node`` counts them."""
+    nodes = depth = 0
+    for event in events:
+        if isinstance(event, _NODE_EVENTS):
+            nodes += 1
+            if nodes > _MAX_NODES or depth >= MAX_DEPTH:
+                return False
+            depth += isinstance(event, yaml.CollectionStartEvent)
+        elif isinstance(event, yaml.CollectionEndEvent):
+            depth -= 1
+    return True
+
+
+def _read_with_libyaml(text: str, file: str) -> YamlDocument | None:
+    """:func:`read_yaml` by libyaml's C parser, or None for the Python route to take over.
+
+    Composing in Python is most of a spec's reading (55 ms of the E-I spec; libyaml composes it in
+    under 8 ms).  The C loader cannot count nodes while it composes, so its parser's events are
+    counted first; the constructor is PyYAML's ``SafeConstructor`` either way.  Anything but a
+    plain valid document within the limits (a YAML error, too many nodes, too deep, a huge
+    integer, libyaml absent) returns None, and the Python route reads it again and names the
+    problem exactly as it always did."""
+    if not getattr(yaml, "__with_libyaml__", False):
+        return None
+    try:
+        if not _within_limits(yaml.parse(text, Loader=yaml.CSafeLoader)):
+            return None
+        loader = yaml.CSafeLoader(text)
+        try:
+            node = loader.get_single_node()
+            if node is None:
+                return None
+            problems: list[Problem] = []
+            lines: dict[Path, int] = {(): node.start_mark.line + 1}
+            count = [0]
+            _walk(node, (), lines, problems, file, count)
+            if count[0] > _MAX_NODES:
+                return None
+            data = loader.construct_document(node)
+        finally:
+            loader.dispose()
+    except (yaml.YAMLError, ValueError, RecursionError):
+        return None
+    return YamlDocument(data, lines, file, tuple(problems)) if isinstance(data, dict) else None
 
 
 def _walk(node, path: Path, lines, problems: list[Problem], file: str, count: list[int]) -> None:
