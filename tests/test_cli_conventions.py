@@ -434,3 +434,26 @@ def test_design_document_with_a_non_finite_number_is_strict_and_valid(lin_specs,
     jsonschema.Draft202012Validator(schema).validate(
         {**printed, "parameters": doc["parameters"] | {"m": 1.0}}
     )
+
+
+def test_cache_entry_as_written_skips_the_schema_check_and_an_edited_one_takes_it(
+    tmp_path, monkeypatch, lin_specs
+):
+    """The digest stored beside an entry lets a repeated design skip ``jsonschema`` (its import
+    and check were 0.12 s of a 0.3 s repeated design); any other text of the entry is checked
+    whole, and one that breaks the schema is recomputed."""
+    import jsonschema
+
+    monkeypatch.setenv("MAGLEV_CACHE_DIR", str(tmp_path / "cache"))
+    checked = []
+    real = jsonschema.Draft202012Validator
+    monkeypatch.setattr(jsonschema, "Draft202012Validator", lambda s: checked.append(1) or real(s))
+    first = run_cli("design", lin_specs["inteco"], "--json")
+    (path,) = (tmp_path / "cache").glob("*.json")
+    key = path.stem
+    assert cache.load(key) == json.loads(first[1]) and checked == []
+    doc = json.loads(path.read_text())
+    doc["designs"]["pd"] = "not a design"  # JSON, right top-level fields, wrong inside
+    path.write_text(json.dumps(doc))
+    assert cache.load(key) is None and checked == [1]
+    assert run_cli("design", lin_specs["inteco"], "--json") == first

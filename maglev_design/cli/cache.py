@@ -52,12 +52,14 @@ def cache_key(
     return hashlib.sha256(payload.encode()).hexdigest()
 
 
-def valid_document(doc: object) -> bool:
+def valid_document(doc: object, as_written: bool = False) -> bool:
     """Whether a cache entry is a design document of this tool version and schema.
 
     The top-level fields the shipped schema requires must be there with their JSON types, and the
     ``schema_version`` and ``tool.version`` must be this build's; with ``jsonschema`` installed the
-    whole schema is checked."""
+    whole schema is checked, unless the entry is byte for byte the text this tool wrote
+    (``as_written``: its digest matches the one stored beside it; ``jsonschema``'s import and
+    check were 0.12 s of a 0.3 s repeated design)."""
     from importlib import resources
 
     schema = json.loads(
@@ -76,6 +78,8 @@ def valid_document(doc: object) -> bool:
         want = kinds.get(schema["properties"].get(name, {}).get("type"), object)
         if name not in doc or not isinstance(doc[name], want):
             return False
+    if as_written:
+        return True
     try:
         import jsonschema
     except ImportError:
@@ -86,10 +90,23 @@ def valid_document(doc: object) -> bool:
 def load(key: str) -> dict | None:
     """The cached document, or None when absent, unreadable or not a valid document."""
     try:
-        doc = json.loads((cache_dir() / f"{key}.json").read_text(encoding="utf-8"))
+        text = (cache_dir() / f"{key}.json").read_text(encoding="utf-8")
+        doc = json.loads(text)
     except (OSError, ValueError):
         return None
-    return doc if valid_document(doc) else None
+    return doc if valid_document(doc, as_written=_as_written(key, text)) else None
+
+
+def _digest(text: str) -> str:
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _as_written(key: str, text: str) -> bool:
+    """Whether ``text`` is the entry :func:`store` wrote (the digest beside it matches)."""
+    try:
+        return (cache_dir() / f"{key}.sha256").read_text(encoding="ascii") == _digest(text)
+    except (OSError, ValueError):
+        return False
 
 
 def store(key: str, document: dict) -> None:
@@ -97,9 +114,12 @@ def store(key: str, document: dict) -> None:
     directory = cache_dir()
     try:
         directory.mkdir(parents=True, exist_ok=True)
+        text = json.dumps(document)
         tmp = directory / f".{key}.{os.getpid()}.tmp"
-        tmp.write_text(json.dumps(document), encoding="utf-8")
+        tmp.write_text(text, encoding="utf-8")
         os.replace(tmp, directory / f"{key}.json")
+        tmp.write_text(_digest(text), encoding="ascii")
+        os.replace(tmp, directory / f"{key}.sha256")
     except OSError:
         pass
 
