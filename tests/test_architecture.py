@@ -111,6 +111,7 @@ RANKS = {
     "api": 11,
     "__init__": 11,  # the package root re-exports the API
     "cli": 12,
+    "precompute": 12,  # the generator of the shipped structure data (issue 17): designs, derives
     "__main__": 13,
 }
 

@@ -209,6 +209,7 @@ def test_cached_formulas_evaluate_like_lambdify_bit_for_bit(tmp_path, monkeypatc
     from maglev_design.circuits.stages import base
 
     monkeypatch.setenv("MAGLEV_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv("MAGLEV_PRECOMPUTED", "0")  # the disk cache under test, not the shipped one
     monkeypatch.setattr(base, "_COMPILED", {})
     rng = np.random.default_rng(3)
     checked = 0
@@ -285,7 +286,7 @@ def test_a_warm_formula_cache_needs_no_sympy(tmp_path):
         "        t.response({r: 1e3 if r[0] == 'R' else 1e-7 for r in t.parts})\n"
         "print('sympy' in sys.modules)\n"
     )
-    env = {**os.environ, "MAGLEV_CACHE_DIR": str(tmp_path)}
+    env = {**os.environ, "MAGLEV_CACHE_DIR": str(tmp_path), "MAGLEV_PRECOMPUTED": "0"}
     run = [sys.executable, "-c", code]
     first = subprocess.run(run, env=env, capture_output=True, text=True, check=True, cwd=ROOT)
     second = subprocess.run(run, env=env, capture_output=True, text=True, check=True, cwd=ROOT)
@@ -297,6 +298,7 @@ def test_the_differentiator_feedback_factor_is_kept_bit_for_bit(tmp_path, monkey
     from maglev_design.circuits.stages import TOPOLOGIES
 
     monkeypatch.setenv("MAGLEV_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv("MAGLEV_PRECOMPUTED", "0")  # the disk cache under test, not the shipped one
     topo = TOPOLOGIES["differentiator"]
     values = {"C1": 1e-6, "R1": 24.9e3, "R2": 22.1, "U1": 0.0}
     values = {k: v for k, v in values.items() if k in topo.parts}

@@ -93,6 +93,8 @@ def _is_vector(v) -> bool:
 @pytest.fixture
 def fresh_cache(tmp_path, monkeypatch):
     monkeypatch.setenv("MAGLEV_CACHE_DIR", str(tmp_path))
+    # the cold route under test: the plans shipped in the package (tests/test_precomputed.py) off
+    monkeypatch.setenv("MAGLEV_PRECOMPUTED", "0")
     return tmp_path
 
 
@@ -178,7 +180,7 @@ print(json.dumps({"sympy": sorted(m for m in sys.modules if m.split(".")[0] == "
 
 def test_a_design_after_a_parameter_edit_does_not_import_sympy(tmp_path):
     """Structural (not timed): with the plan warm, a ``--set`` design never imports sympy."""
-    env = {**os.environ, "MAGLEV_CACHE_DIR": str(tmp_path)}
+    env = {**os.environ, "MAGLEV_CACHE_DIR": str(tmp_path), "MAGLEV_PRECOMPUTED": "0"}
     runs = []
     for value in ("x10=8 mm", "x10=7.7 mm"):
         run = subprocess.run(

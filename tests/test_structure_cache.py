@@ -18,6 +18,13 @@ ROOT = Path(__file__).resolve().parent.parent
 MLS = ROOT / "specs" / "inteco_mls.yaml"
 
 
+@pytest.fixture(autouse=True)
+def _cold_route(monkeypatch):
+    """The disk cache under test: the entries shipped in the package (tests/test_precomputed.py)
+    are switched off here, in this process and in the subprocesses it starts."""
+    monkeypatch.setenv("MAGLEV_PRECOMPUTED", "0")
+
+
 def _entries_dir(tmp_path: Path) -> Path:
     return tmp_path / "structure"
 

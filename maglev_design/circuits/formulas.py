@@ -17,6 +17,14 @@ version, the sympy version and the source of the derivation (this module, ``symb
 ``stages/base.py`` and ``stages/differentiator.py``).  An unwritable directory only means no
 cache.  :func:`cached_numbers` keeps plain numbers the same way (the differentiator's feedback
 factor for given part values, which sympy computes with the values substituted).
+
+Shipped in the package, read before the cache directory: ``precomputed/formulas.json`` holds every
+registered topology's formulas (each variant, the transfer function and every node's DC voltage)
+and the numbers the shipped specs' designs ask for, so a first design needs no sympy.  Its entries
+are keyed like the cache's but without the sympy version (:func:`shipped_key`: the shipped texts
+are the tool's, whichever sympy is installed), parsed by the same :class:`Formula` and checked the
+same way; ``python -m maglev_design.precompute`` writes it and a test regenerates it and compares
+the bytes.  ``MAGLEV_PRECOMPUTED=0`` ignores it.
 """
 
 from __future__ import annotations
@@ -33,6 +41,7 @@ from pathlib import Path
 
 from maglev_design import __version__
 from maglev_design.errors import ExpressionError
+from maglev_design.model.structure_cache import precomputed_enabled
 
 FORMAT = 1
 _HERE = Path(__file__).resolve().parent
@@ -52,6 +61,11 @@ _BINARY = {
 _UNARY = {ast.USub: operator.neg, ast.UAdd: operator.pos}
 _FUNCTIONS = {n: getattr(math, n) for n in ("sqrt", "exp", "log", "sin", "cos", "tan", "atan")}
 _CONSTANTS = {"pi": math.pi, "E": math.e}
+#: the formulas and numbers shipped in the package (see the module's docstring)
+PRECOMPUTED = _HERE / "precomputed" / "formulas.json"
+#: set by the generator (:mod:`maglev_design.precompute`) to a dict: every formula and list of
+#: numbers asked for is recorded there, by :func:`shipped_key`, as the shipped index holds it
+RECORD: dict | None = None
 
 
 class Formula:
@@ -141,35 +155,51 @@ def cached(what: object, derive: Callable[[], Callable]) -> Callable:
     """The formula named by ``what`` (any JSON-able description of the circuit and the formula):
     from the disk cache when a valid entry is there, else ``derive()``, kept when it is a
     :class:`Formula` (a generated function that is not plain arithmetic is used as it is)."""
-    key = _key(what)
-    path = _directory() / f"{key}.json"
-    found = _read(path, key)
-    if found is not None:
-        return found
-    formula = derive()
-    if isinstance(formula, Formula):
-        _write(path, {"format": FORMAT, "key": key, **formula.as_json()})
-    return formula
+    shipped = _shipped(what)
+    found = _formula(shipped) if shipped is not None else None
+    if found is None:
+        key = _key(what)
+        path = _directory() / f"{key}.json"
+        found = _read(path, key)
+        if found is None:
+            found = derive()
+            if isinstance(found, Formula):
+                _write(path, {"format": FORMAT, "key": key, **found.as_json()})
+    if RECORD is not None and isinstance(found, Formula):
+        RECORD[shipped_key(what)] = {"what": what, **found.as_json()}
+    return found
 
 
 def cached_numbers(what: object, compute: Callable[[], Sequence[Sequence[float]]]) -> list:
     """Lists of floats named by ``what`` (which holds the inputs they were computed from): from
     the disk cache when a valid entry is there, else ``compute()`` (and kept).  JSON keeps a
     float's every bit (``repr``), so a cached result is the computed one."""
-    key = _key(what)
-    path = _directory() / f"{key}.json"
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-        numbers = data["numbers"] if data.get("format") == FORMAT and data.get("key") == key else 0
-        if isinstance(numbers, list) and all(
-            isinstance(row, list) and all(type(x) is float for x in row) for row in numbers
-        ):
-            return numbers
-    except (OSError, ValueError, KeyError, TypeError, AttributeError, RecursionError):
-        pass  # missing, unreadable or corrupt: a miss
-    numbers = [[float(x) for x in row] for row in compute()]
-    _write(path, {"format": FORMAT, "key": key, "numbers": numbers})
+    shipped = _shipped(what)
+    numbers = _numbers(shipped) if shipped is not None else None
+    if numbers is None:
+        key = _key(what)
+        path = _directory() / f"{key}.json"
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+            ok = isinstance(data, dict) and data.get("format") == FORMAT and data.get("key") == key
+            numbers = _numbers(data) if ok else None
+        except (OSError, ValueError, RecursionError):
+            pass  # missing, unreadable or corrupt: a miss
+        if numbers is None:
+            numbers = [[float(x) for x in row] for row in compute()]
+            _write(path, {"format": FORMAT, "key": key, "numbers": numbers})
+    if RECORD is not None:
+        RECORD[shipped_key(what)] = {"what": what, "numbers": numbers}
     return numbers
+
+
+def _numbers(data: dict) -> list | None:
+    numbers = data.get("numbers")
+    if isinstance(numbers, list) and all(
+        isinstance(row, list) and all(type(x) is float for x in row) for row in numbers
+    ):
+        return numbers
+    return None
 
 
 def from_lambdify_or_itself(args: Sequence[str], fn) -> Callable:
@@ -183,8 +213,16 @@ def from_lambdify_or_itself(args: Sequence[str], fn) -> Callable:
 def _read(path: Path, key: str) -> Formula | None:
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
-        if not isinstance(data, dict) or data.get("format") != FORMAT or data.get("key") != key:
-            return None
+    except (OSError, ValueError, RecursionError, MemoryError):
+        return None  # missing or unreadable: a miss
+    if not isinstance(data, dict) or data.get("format") != FORMAT or data.get("key") != key:
+        return None
+    return _formula(data)
+
+
+def _formula(data: dict) -> Formula | None:
+    """The :class:`Formula` of an entry (cache file or shipped), ``None`` when it is corrupt."""
+    try:
         args, texts, listed = data["args"], data["texts"], data["listed"]
         if not (
             isinstance(args, list)
@@ -195,8 +233,37 @@ def _read(path: Path, key: str) -> Formula | None:
         ):
             return None
         return Formula(args, texts, listed)
-    except (OSError, ValueError, KeyError, TypeError, RecursionError, MemoryError):
-        return None  # missing, unreadable or corrupt: a miss
+    except (ValueError, KeyError, TypeError, RecursionError, MemoryError):
+        return None  # corrupt: a miss
+
+
+def shipped_key(what: object) -> str:
+    """The key of ``what`` in the shipped index: the cache's key without the sympy version."""
+    payload = json.dumps([FORMAT, __version__, _derivation(), what])
+    return hashlib.sha256(payload.encode()).hexdigest()
+
+
+def _shipped(what: object) -> dict | None:
+    """The shipped entry of ``what`` (a dict, not yet checked), or ``None``."""
+    if not precomputed_enabled():
+        return None
+    entry = _index().get(shipped_key(what))
+    # the entry names what it answers: anything else under that key is a miss
+    ok = isinstance(entry, dict) and entry.get("what") == json.loads(json.dumps(what))
+    return entry if ok else None
+
+
+@lru_cache(maxsize=1)
+def _index() -> dict:
+    """The shipped index's entries (``{}`` when it is missing or not an index)."""
+    try:
+        data = json.loads(PRECOMPUTED.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):
+        return {}
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        return {}
+    entries = data.get("entries")
+    return entries if isinstance(entries, dict) else {}
 
 
 def _write(path: Path, data: dict) -> None:

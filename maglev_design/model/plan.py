@@ -12,6 +12,13 @@ from the numeric state space (:func:`~maglev_design.model.linearize.numeric_tran
 Faddeev-LeVerrier in floats), so sympy is not imported.  The design that writes the plan takes
 the plan's numbers too, so a document does not depend on whether the plan was cold or warm.
 
+The plans of the model texts of the shipped specs are also shipped in the package
+(``maglev_design/model/precomputed/plan-<key>.json``, the same key and format, written by ``python
+-m maglev_design.precompute``; a test regenerates them and compares the bytes, so an edit of the
+sources above or a version bump that changes the key fails it until they are regenerated).  They
+are read first, then the cache directory, then the sympy route builds one; ``MAGLEV_PRECOMPUTED=0``
+ignores the shipped ones.  So the first design of a shipped spec needs no sympy either.
+
 Anything the plan cannot express or decide -- a branch that does not evaluate to a finite real
 number at the new values, two coinciding roots, no root inside the bounds, an ``f`` that does not
 vanish at a root, a Jacobian entry that is not finite -- returns ``None`` and the caller takes the
@@ -38,7 +45,12 @@ from maglev_design.model.equilibrium import (
     _within,
     solve_budget,
 )
-from maglev_design.model.structure_cache import _NAME, cache_dir
+from maglev_design.model.structure_cache import (
+    _NAME,
+    PRECOMPUTED,
+    cache_dir,
+    precomputed_enabled,
+)
 from maglev_design.spec.expr import parse_expression
 
 _HERE = Path(__file__).resolve().parent
@@ -71,6 +83,12 @@ def _model_text(spec) -> dict:
 
 def plan_path(spec) -> Path:
     """Where the plan of this spec's model text lives (the key covers tool, code and text)."""
+    return cache_dir() / "structure" / plan_name(spec)
+
+
+def plan_name(spec) -> str:
+    """``plan-<key>.json``: the file name of this model text's plan (in the cache directory and
+    among the shipped ones)."""
     h = hashlib.sha256(__version__.encode())
     for path in _SOURCES:
         h.update(hashlib.sha256(path.read_bytes()).digest())
@@ -78,7 +96,7 @@ def plan_path(spec) -> Path:
     # the solve budget too: under another MAGLEV_SOLVE_SECONDS the sympy route may not finish
     # (then its answer is nsolve's, with a note), so a plan solved within one budget is not reused
     h.update(repr(solve_budget()).encode())
-    return cache_dir() / "structure" / f"plan-{h.hexdigest()}.json"
+    return f"plan-{h.hexdigest()}.json"
 
 
 def _names(spec) -> set[str]:
@@ -145,11 +163,17 @@ def load_plan(spec) -> dict | None:
     """The parsed plan of this spec's model text, or ``None`` (a miss: the plan is cold)."""
     if spec.model is None or spec.operating_point is None:
         return None
-    try:
-        value = json.loads(plan_path(spec).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    return _parse_plan(value, spec)
+    name = plan_name(spec)
+    places = [PRECOMPUTED] if precomputed_enabled() else []
+    for place in [*places, cache_dir() / "structure"]:  # shipped first, then the cache
+        try:
+            value = json.loads((place / name).read_text(encoding="utf-8"))
+        except (OSError, ValueError, RecursionError):
+            continue
+        parsed = _parse_plan(value, spec)
+        if parsed is not None:
+            return parsed
+    return None
 
 
 def _number(expr, env: dict) -> float:

@@ -8,7 +8,10 @@ rest of the plant.  They depend on the model's equations only, not on any parame
 Entries live in ``<cache dir>/structure/<key>.json`` beside the design cache (the same directory
 rule as :func:`maglev_design.cli.cache.cache_dir`, which this layer may not import), keyed by the
 SHA-256 of the tool version, this module's and ``linearize.py``'s sources and the Jacobians'
-``srepr``.  SECURITY: an entry holds plain strings shown to a person; nothing read back is
+``srepr``.  The entries of the model texts of the shipped specs are also shipped in the package
+(``maglev_design/model/precomputed/<key>.json``, written by ``python -m
+maglev_design.precompute``), read before the cache directory; ``MAGLEV_PRECOMPUTED=0`` ignores
+them (the tests of the cold route).  SECURITY: an entry holds plain strings shown to a person; nothing read back is
 evaluated, parsed as code or unpickled, and an entry that is not exactly ``{"entries": {name:
 text}}`` with names like ``a21``/``b3`` is a miss.
 """
@@ -26,6 +29,13 @@ from maglev_design import __version__
 
 _NAME = re.compile(r"[abcd]\d*")
 _SOURCES = ("structure_cache.py", "linearize.py")
+#: the entries shipped in the package (same names and format as the cache directory's)
+PRECOMPUTED = Path(__file__).resolve().parent / "precomputed"
+
+
+def precomputed_enabled() -> bool:
+    """Whether the shipped entries are read (``MAGLEV_PRECOMPUTED=0`` switches them off)."""
+    return os.environ.get("MAGLEV_PRECOMPUTED", "1") != "0"
 
 
 def cache_dir() -> Path:
@@ -59,19 +69,28 @@ def _valid(value: object) -> bool:
     )
 
 
+def _read(path: Path) -> dict[str, str] | None:
+    try:
+        value = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):
+        return None
+    return dict(value["entries"]) if _valid(value) else None
+
+
 def cached_entries(jac, compute: Callable[[object], dict[str, str]]) -> dict[str, str]:
     """``compute(jac)`` (the closed forms), read from the structure cache when it holds them."""
     try:
         key = structure_key(jac)
     except OSError:
         return compute(jac)
+    if precomputed_enabled():
+        shipped = _read(PRECOMPUTED / f"{key}.json")
+        if shipped is not None:
+            return shipped
     path = cache_dir() / "structure" / f"{key}.json"
-    try:
-        value = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        value = None
-    if _valid(value):
-        return dict(value["entries"])
+    found = _read(path)
+    if found is not None:
+        return found
     entries = compute(jac)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
