@@ -111,7 +111,9 @@ def _write(out: Path, structure: Path, recorded: dict) -> list[Path]:
         path.write_text(_dump(json.loads(entry.read_text(encoding="utf-8"))), encoding="utf-8")
         written.append(path)
     path = circuits / "formulas.json"
-    path.write_text(_dump({"format": formulas.FORMAT, "entries": recorded}), encoding="utf-8")
+    lines = ",\n".join(f"{json.dumps(k)}: {json.dumps(v)}" for k, v in recorded.items())
+    text = f'{{"format": {formulas.FORMAT}, "entries": {{\n{lines}\n}}}}\n'  # an entry a line
+    path.write_text(text, encoding="utf-8")
     return [*written, path]
 
 

@@ -181,3 +181,18 @@ def test_a_corrupt_shipped_formula_is_a_miss(tmp_path, monkeypatch, entry):
         assert formulas.cached(what, derive)(3.0) == 6.0  # from the disk cache
     finally:
         formulas._index.cache_clear()
+
+
+def test_the_wheel_carries_the_shipped_data():
+    """Every shipped file matches a ``package-data`` pattern of pyproject.toml, so the wheel and
+    the sdist carry it (checked by hand with ``pip wheel . --no-deps`` and the sdist's listing)."""
+    from fnmatch import fnmatch
+
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+    patterns = config["tool"]["setuptools"]["package-data"]["maglev_design"]
+    files = sorted(_tree(PACKAGE))
+    assert files and [f for f in files if not any(fnmatch(f, p) for p in patterns)] == []

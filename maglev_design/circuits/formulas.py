@@ -153,8 +153,9 @@ def from_lambdify(args: Sequence[str], fn) -> Formula:
 
 def cached(what: object, derive: Callable[[], Callable]) -> Callable:
     """The formula named by ``what`` (any JSON-able description of the circuit and the formula):
-    from the disk cache when a valid entry is there, else ``derive()``, kept when it is a
-    :class:`Formula` (a generated function that is not plain arithmetic is used as it is)."""
+    from the shipped index or else the disk cache when a valid entry is there, else ``derive()``,
+    kept when it is a :class:`Formula` (a generated function that is not plain arithmetic is used
+    as it is)."""
     shipped = _shipped(what)
     found = _formula(shipped) if shipped is not None else None
     if found is None:
@@ -172,8 +173,8 @@ def cached(what: object, derive: Callable[[], Callable]) -> Callable:
 
 def cached_numbers(what: object, compute: Callable[[], Sequence[Sequence[float]]]) -> list:
     """Lists of floats named by ``what`` (which holds the inputs they were computed from): from
-    the disk cache when a valid entry is there, else ``compute()`` (and kept).  JSON keeps a
-    float's every bit (``repr``), so a cached result is the computed one."""
+    the shipped index or else the disk cache when a valid entry is there, else ``compute()`` (and
+    kept).  JSON keeps a float's every bit (``repr``), so a cached result is the computed one."""
     shipped = _shipped(what)
     numbers = _numbers(shipped) if shipped is not None else None
     if numbers is None:
