@@ -124,10 +124,16 @@ class OuterPaths:
         """Step figures of every point at ``Kint = k`` (the implemented loop)."""
         return tuple(self._each_figures(k, s))
 
+    def implemented(self, i: int, k: float, s: int) -> TransferFunction:
+        """The loop of :meth:`closed` whose step is measured (z for a w design), built alone."""
+        if self.shape_z is None:
+            return loops.feedback_loop(self.shape * k * self.inner.closed[i], self.feedback[i], s)
+        H = self.feedback_z[i] or TransferFunction((1.0,), (1.0,), self.inner.dt)
+        return loops.feedback_loop(self.shape_z * k * self.inner.closed_z[i], H, s)
+
     def _each_figures(self, k: float, s: int):
         for i in range(len(self.inner.points)):
-            T, Tz = self.closed(i, k, s)
-            yield step_response_figures(Tz if Tz is not None else T, self.band)
+            yield step_response_figures(self.implemented(i, k, s), self.band)
 
     def meets(self, k: float, s: int, gain: GainRule) -> bool:
         """Every point settles within the target with at most the target overshoot.
