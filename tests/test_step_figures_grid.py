@@ -166,3 +166,14 @@ def test_gathered_rows_have_the_whole_grids_values():
             rows = sf._rows(starts[starts + length <= end], length, N, end)
             assert np.array_equal(g.values(rows), whole[rows])
     assert checked >= 30
+
+
+def test_a_long_discrete_grid_keeps_numpys_unique_samples():
+    """A slow discrete loop (more samples than ``points``): the grid is ``np.unique`` of the
+    rounded ``linspace``, as it was, without importing ``numpy.ma``."""
+    T = TransferFunction((1e-5,), (1.0, -0.99999), 1e-3)  # z = 0.99999: ~4.6e6 samples to settle
+    g = grid_of(T, 0.02, 40001)
+    n = int(g.k[-1])
+    assert n > 40001 and g.n == 40001
+    assert np.array_equal(g.k, np.unique(np.round(np.linspace(0, n, 40001))))
+    assert sf.modal_step_figures(T) == whole_grid_figures(T)

@@ -97,11 +97,10 @@ def modal_step_figures(
     if grid.final == 0:
         return None
     final = grid.final
-    y, known = _decisive_samples(grid, band)
-    err = np.abs(y - final) > band * abs(final)
-    idx = np.nonzero(err & known)[0]
-    settling = float(grid.t[min(idx[-1] + 1, grid.n - 1)]) if idx.size else 0.0
-    peak = float(np.max(y[known] * np.sign(final)))
+    found = _decisive_samples(grid, band)
+    last = found.last_out  # the last sample outside the band
+    settling = float(grid.t[min(last + 1, grid.n - 1)]) if last >= 0 else 0.0
+    peak = found.peak
     overshoot = max(0.0, (peak - abs(final)) / abs(final))
     return StepFigures(overshoot=overshoot, settling_time=settling, steady_state=final, peak=peak)
 
@@ -133,7 +132,7 @@ class _ModalGrid:
             self.final = float(np.polyval(num, 1.0) / np.polyval(T.den, 1.0))
             slowest = max(float(np.min(-np.log(np.abs(poles) + 1e-300))) / T.dt, 1e-9)
             n = max(int(math.ceil(1.5 * -math.log(band / 10) / slowest / T.dt)), 10)
-            k = np.arange(n + 1) if n < points else np.unique(np.round(np.linspace(0, n, points)))
+            k = np.arange(n + 1) if n < points else _distinct(np.round(np.linspace(0, n, points)))
             res = np.polyval(num, poles) / ((poles - 1) * np.polyval(dD, poles))
             self.k, self.t, self.tau = k, k * T.dt, k.astype(float)
             zero = np.abs(poles) == 0  # a pole at z = 0 acts at n = 0 only
@@ -151,14 +150,29 @@ class _ModalGrid:
         return self.final + np.real(np.power.outer(self.poles, self.k[rows]).T @ self.res)
 
 
+def _distinct(ascending):
+    """``np.unique`` of an ascending array (which imports ``numpy.ma``, 30-70 ms, to ask whether
+    the array is masked).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> _distinct(np.array([0.0, 0.0, 1.0, 2.0, 2.0])).tolist()
+    [0.0, 1.0, 2.0]
+    """
+    import numpy as np
+
+    return ascending[np.concatenate(([True], ascending[1:] != ascending[:-1]))]
+
+
 # The grid is searched in levels: intervals of _FANOUT**m * _LEAF samples, each split into _FANOUT
 # when it may hold the peak or the last sample outside the band, the smallest computed whole.
 _LEAF = 16
 _FANOUT = 16
 
 
-def _decisive_samples(g: _ModalGrid, band: float):
-    """``(y, known)``: the grid's samples at the rows that decide the figures (``known``).
+def _decisive_samples(g: _ModalGrid, band: float) -> _Search:
+    """The grid's largest sample and last sample outside the band, from the rows that decide them.
 
     Every other sample is provably neither above the largest computed sample nor outside the
     band after the last computed one outside it: between two computed samples ``y_l``, ``y_r``
@@ -174,7 +188,7 @@ def _decisive_samples(g: _ModalGrid, band: float):
     s = _Search(g, band)
     if N < 4 * _FANOUT * _LEAF or not s.bounded:
         s.store(np.arange(N))
-        return s.samples()
+        return s
     stride = _LEAF
     while stride * _FANOUT * 4 <= N:
         stride *= _FANOUT
@@ -190,10 +204,10 @@ def _decisive_samples(g: _ModalGrid, band: float):
         stride //= _FANOUT
         starts = (starts[:, None] + np.arange(0, stride * _FANOUT, stride)).ravel()
         starts = starts[starts < N]
-        new = starts[(starts + 4 <= s.end) & ~s.known[np.minimum(starts, N - 1)]]
-        if new.size:
+        new = starts[(starts + 4 <= s.end) & (starts % (stride * _FANOUT) != 0)]
+        if new.size:  # the parents' starts are known already
             s.store(_rows(new, 4, N))
-    return s.samples()
+    return s
 
 
 def _rows(starts, length: int, N: int, end: int | None = None):
@@ -220,8 +234,7 @@ class _Search:
 
         self.g, self.final, self.sign = g, g.final, float(np.sign(g.final))
         self.thr = band * abs(g.final)
-        self.y = np.zeros(g.n)
-        self.known = np.zeros(g.n, dtype=bool)
+        self.y = np.empty(g.n)  # the samples at the rows stored, nothing meant elsewhere
         self.peak, self.last_out = -math.inf, -1
         # the final run: the last whole group of 4 rows and the ragged end (see _rows)
         self.end = max(g.n - g.n % 4 - 4, 0)
@@ -243,7 +256,6 @@ class _Search:
 
         v = self.g.values(rows)
         self.y[rows] = v
-        self.known[rows] = True
         if self.g.at_rest and rows[0] == 0:
             v = v.copy()
             v[0] = 0.0
@@ -272,9 +284,3 @@ class _Search:
         may_leave = (hi - self.final > self.thr - tol) | (self.final - lo > self.thr - tol)
         hidden = starts + 4 < np.minimum(right, self.end)
         return hidden & (may_peak | (may_leave & (right - 1 > self.last_out)))
-
-    def samples(self):
-        y = self.y
-        if self.g.at_rest:
-            y[0] = 0.0
-        return y, self.known
