@@ -110,8 +110,9 @@ class _ModalGrid:
 
     ``values(rows)`` is ``final + Re(E[rows] @ res)`` with ``E`` the grid's matrix of modes; the
     rows are gathered in aligned runs (:func:`_rows`) so that every value is the one the whole
-    grid's product gives, bit for bit.  ``rates``/``weights``: the modes as ``r_i e^(rate_i tau)``
-    in the grid's variable ``tau`` (time, or the sample number), for the bounds.
+    grid's product gives, bit for bit.  For the bounds, ``rates`` write the modes as
+    ``res_i e^(rate_i tau)`` in the grid's variable ``tau`` (time, or the sample number; ``-inf``
+    for a pole at z = 0, whose ``|res_i|`` sum is ``lost`` after the first sample).
     """
 
     def __init__(self, T: TransferFunction, poles, dD, band: float, points: int):
@@ -179,8 +180,9 @@ def _decisive_samples(g: _ModalGrid, band: float) -> _Search:
     the response stays under ``(y_l + y_r + h D)/2`` and within ``final +- A`` (``D`` bounds
     ``|y'|`` and ``A`` bounds ``|y - final|`` from the left end on, every mode decaying; a margin
     covers the rounding of the samples).  An interval that may decide a figure is split until it is
-    ``_LEAF`` samples long, which are then computed.  On the E-I loops this computes 2-10 % of the
-    40 001 samples; ``tests/test_loop_speed.py`` checks the figures against the whole grid's.
+    ``_LEAF`` samples long, which are then computed.  On the E-I designs' loops this computes about
+    2 % of the samples; ``tests/test_step_figures_grid.py`` checks the figures against the whole
+    grid's.
     """
     import numpy as np
 
