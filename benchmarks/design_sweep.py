@@ -13,8 +13,10 @@ children, from ``os.wait4``), and their ratios:
   ``octave --no-gui -q``; issue 17's budget: at most 6x).  ``--before DIR`` adds the same design
   run from another checkout (``PYTHONPATH=DIR``, this interpreter), e.g. the commit before a change;
 * ``maglev sweep specs/inteco_mls.yaml -d state_feedback`` over 100 x 100 points with ``-j 1`` and
-  ``-j 2`` (issue 17: ``-j 2`` at least 1.6x faster on two cores), and the sweep phase alone as
-  the command reports it (``N points in X s``).
+  ``-j 2`` (issue 17: ``-j 2`` at least 1.6x faster on two cores, by wall), a new ``--set g=...``
+  each run, and the sweep phase alone as the command reports it (``N points in X s``); then, in
+  one process, the serial part before the sweep and ``run_sweep`` with 1 and 2 jobs (the CPU of
+  this process and of its forked children).
 """
 
 from __future__ import annotations
@@ -90,14 +92,63 @@ def rows(args, cache: Path) -> list[tuple[str, object, Path, dict]]:
             out.append(
                 (
                     f"sweep 10^4, -j {jobs}",
+                    # a new spec value each run (and per -j): a sweep whose spec and options did
+                    # not change is served from the result cache and would time nothing
                     lambda i, jobs=jobs: (
-                        cmd + ["sweep", MLS, "-d", "state_feedback", *over] + ["-j", str(jobs)]
+                        cmd
+                        + ["sweep", MLS, "-d", "state_feedback", *over]
+                        + ["-j", str(jobs), "--set", f"g={9.78 + 1e-6 * (2 * i + jobs)}"]
                     ),
                     ROOT,
                     env,
                 )
             )
     return out
+
+
+#: ``sweep -j 2`` against ``-j 1`` over 10^4 points, by wall (issue 17, build item 3)
+SPEEDUP_BUDGET = 1.6
+
+PHASES = """
+import os, resource, sys, time
+for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(name, "1")
+t0, c0 = time.perf_counter(), time.process_time()
+from maglev_design.cli.simulate import load_checked
+from maglev_design.pipeline import run
+from maglev_design.sim.sweep import parse_axis, run_sweep
+spec = load_checked(sys.argv[1], (sys.argv[2],), ("state_feedback",))
+axes = [parse_axis(o, spec) for o in ("m=30g..60g:100", "x10=5mm..11mm:100")]
+dr = run(spec, ("state_feedback",))
+print(f"serial  imports, load, design   wall {time.perf_counter() - t0:6.3f} s  CPU "
+      f"{time.process_time() - c0:6.3f} s   sympy imported: {'sympy' in sys.modules}")
+for jobs in (1, 2, 1, 2):
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t, c = time.perf_counter(), time.process_time()
+    run_sweep(dr, "state_feedback", axes, jobs=jobs)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    child = after.ru_utime + after.ru_stime - kids.ru_utime - kids.ru_stime
+    print(f"run_sweep -j {jobs}                 wall {time.perf_counter() - t:6.3f} s  CPU "
+          f"{time.process_time() - c:6.3f} s here + {child:6.3f} s in children")
+"""
+
+
+def phases() -> None:
+    """In one process: the serial part before the sweep, then ``run_sweep`` with 1 and 2 jobs
+    (wall, this process' CPU and the forked children's)."""
+    env = {**os.environ, "MAGLEV_CACHE_DIR": tempfile.mkdtemp(prefix="maglev-phases-")}
+    for edit in ("g=9.7811", "g=9.7812"):  # the first writes the model's plan (cold)
+        out = subprocess.run(
+            [sys.executable, "-c", PHASES, MLS, edit],
+            cwd=ROOT,
+            env=env,
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+    print("in-process phases (plan warm):")
+    print(out.stdout, end="")
+    shutil.rmtree(env["MAGLEV_CACHE_DIR"], ignore_errors=True)
 
 
 def _phase(err: str) -> float | None:
@@ -140,9 +191,13 @@ def main() -> None:
                 print(f"{k} / Octave: {med[k][0] / ow:.1f}x wall, {med[k][1] / oc:.1f}x CPU")
     if "sweep 10^4, -j 1" in med:
         (w1, c1, p1), (w2, c2, p2) = med["sweep 10^4, -j 1"], med["sweep 10^4, -j 2"]
-        print(f"sweep -j 1 / -j 2: {w1 / w2:.2f}x wall (whole process)", end="")
+        ratio = w1 / w2
+        verdict = "within budget" if ratio >= SPEEDUP_BUDGET else "UNDER budget"
+        print(f"sweep -j 1 / -j 2: {ratio:.2f}x wall (whole process; {verdict} >= ", end="")
+        print(f"{SPEEDUP_BUDGET}x)", end="")
         print(f", {p1 / p2:.2f}x sweep phase" if p1 and p2 else "", end="")
         print(f"; CPU {c1:.2f} s vs {c2:.2f} s")
+        phases()
 
 
 if __name__ == "__main__":

@@ -19,6 +19,7 @@ Rows (issue 17 budgets in brackets, ratios to the Octave peer):
 - E-I design after a parameter edit (a new ``--set M=...``)    [<= 6x]
 - a 10^4-point sweep and 1 s of simulated closed loop (the peers have none: their ratio to the
   Octave run is shown as a yardstick only)
+- the same sweep with ``-j 1`` and ``-j 2`` interleaved, their wall ratio   [>= 1.6x]
 Peak memory of a design: <= 120 MiB.
 """
 
@@ -169,6 +170,8 @@ def main() -> None:
         results[label] = ours
         results.setdefault("Octave peer", []).extend(theirs)
         report(label, ours, theirs)
+    if not args.no_sweep:
+        sweep_jobs(args.runs, env)
     shutil.rmtree(tmp, ignore_errors=True)
 
 
@@ -191,6 +194,39 @@ def report(label: str, ours, theirs) -> None:
         )
         line += f"   Octave cpu {o_cpu:6.3f} s wall {o_wall:6.3f} s   ratio cpu {ratio:5.2f}x wall {wall / o_wall:5.2f}x{verdict}"
     print(line, flush=True)
+
+
+#: ``sweep -j 2`` against ``-j 1`` over 10^4 points, by wall on two cores (issue 17, item 3)
+SWEEP_SPEEDUP_BUDGET = 1.6
+
+
+def sweep_jobs(runs: int, env: dict) -> None:
+    """``sweep -j 1`` and ``-j 2`` over the same 10^4 points, interleaved run by run, and the
+    speed-up by wall with its verdict (CPU is user + system of the process and its workers).
+
+    Each run sets a new spec value (``g``), so no sweep is served from the result cache; the
+    values differ from the sweep row's above for the same reason.
+    """
+    cmd = maglev() + ["sweep", "specs/inteco_mls.yaml", "-d", "state_feedback"]
+    cmd += ["--over", "m=30g..60g:100", "--over", "x10=5mm..11mm:100"]
+    measure(cmd + ["--set", "g=9.7899"], ROOT, env)  # warm-up: the plan, the .pyc files
+    times: dict[int, list[tuple[float, float, float]]] = {1: [], 2: []}
+    for i in range(runs):
+        for jobs in (1, 2):
+            edit = f"g={9.79 + 1e-6 * (2 * i + jobs)}"
+            times[jobs].append(measure(cmd + ["-j", str(jobs), "--set", edit], ROOT, env))
+    (w1, c1), (w2, c2) = (
+        (statistics.median(r[0] for r in times[j]), statistics.median(r[1] for r in times[j]))
+        for j in (1, 2)
+    )
+    ratio = w1 / w2
+    verdict = "within budget" if ratio >= SWEEP_SPEEDUP_BUDGET else "UNDER budget"
+    print(
+        f"{'sweep 10^4, -j 1 : -j 2':22s} wall {w1:7.3f} s : {w2:7.3f} s = {ratio:4.2f}x "
+        f"({verdict} >= {SWEEP_SPEEDUP_BUDGET}x)  cpu {c1:7.3f} s : {c2:7.3f} s  "
+        f"load {os.getloadavg()[0]:.1f}",
+        flush=True,
+    )
 
 
 if __name__ == "__main__":

@@ -7,8 +7,8 @@ Both sides compute, per grid point, the linear plant at its own equilibrium, the
 (stability, damping), the gain/phase margins and the step figures of the design's fixed controller:
 
 * vectorised: :func:`maglev_design.sim.sweep.sweep_chunk` (batched Gauss-Newton equilibrium,
-  lambdified Jacobians, ``numpy.linalg.eigvals`` of the stacked closed-loop matrices, batched
-  frequency and step responses);
+  the Jacobians of the numeric plan, ``numpy.linalg.eigvals`` of the stacked closed-loop
+  matrices, batched frequency and step responses);
 * baseline: per point ``PlantBuilder.at`` (sympy equilibrium and Jacobians), then python-control
   ``ss``/``feedback``/``poles``/``stability_margins``/``step_info`` on the loop.
 

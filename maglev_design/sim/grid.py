@@ -23,41 +23,39 @@ class GridLinearizer:
     def __init__(
         self, spec, plant: NonlinearPlant | None = None, nominal: Mapping[str, float] | None = None
     ):
-        import sympy
+        from maglev_design.sim.arrays import compile_expression
 
         self.spec = spec
         self.plant = plant or NonlinearPlant(spec)
-        sym, _ = self.plant._symbolic
-        self._sym = sym
         op = spec.operating_point
-        table = dict(sym.parameters)
-        args = list(sym.parameters.values())
-        self._derived = [
-            (d.name, sympy.lambdify(args, d.expression.to_sympy(table), "numpy"))
-            for d in spec.derived
-        ]
-        self._fixed = {
-            name: sympy.lambdify(args, e.to_sympy(table), "numpy") for name, e in op.fixed
-        }
+        names = self.plant.parameter_names
+
+        def fn(expr):
+            # a numpy function of the constants in the plant's order (as lambdify's was)
+            tree = compile_expression(expr)
+            return lambda *values: tree(dict(zip(names, values, strict=True)))
+
+        self._derived = [(d.name, fn(d.expression)) for d in spec.derived]
+        self._fixed = {name: fn(e) for name, e in op.fixed}
         self._solve = tuple(op.solve)
         if nominal is None:
             from maglev_design.model.plant import PlantBuilder
 
             nominal = PlantBuilder(spec).at().equilibrium.values
         self._start = {k: float(nominal[k]) for k in self._solve}
-        self._bounds = []
-        for sgn in spec.model.states + spec.model.inputs:
-            lo = (
-                sympy.lambdify(args, sgn.minimum.to_sympy(table), "numpy")
-                if sgn.minimum is not None
-                else None
+        self._bounds = [
+            (
+                sgn.name,
+                fn(sgn.minimum) if sgn.minimum is not None else None,
+                fn(sgn.maximum) if sgn.maximum is not None else None,
             )
-            hi = (
-                sympy.lambdify(args, sgn.maximum.to_sympy(table), "numpy")
-                if sgn.maximum is not None
-                else None
-            )
-            self._bounds.append((sgn.name, lo, hi))
+            for sgn in spec.model.states + spec.model.inputs
+        ]
+
+    @property
+    def _sym(self):
+        """The plant's symbolic model (sympy; only for callers that want the expressions)."""
+        return self.plant._symbolic[0]
 
     def values(self, overrides: Mapping[str, np.ndarray], size: int) -> dict[str, np.ndarray]:
         """Parameter and derived values (arrays of ``size``) with ``overrides`` applied."""
@@ -68,7 +66,7 @@ class GridLinearizer:
             vals.setdefault(name, np.zeros(size))
         for name, fun in self._derived:
             vals[name] = np.broadcast_to(
-                np.asarray(fun(*[vals[k] for k in self._sym.parameters]), float), (size,)
+                np.asarray(fun(*[vals[k] for k in self.plant.parameter_names]), float), (size,)
             )
         return vals
 
@@ -82,7 +80,7 @@ class GridLinearizer:
         bounds kept.
         """
         vals = self.values(overrides, size)
-        params = [vals[k] for k in self._sym.parameters]
+        params = [vals[k] for k in self.plant.parameter_names]
         fixed = {
             k: np.broadcast_to(np.asarray(f(*params), float), (size,)).copy()
             for k, f in self._fixed.items()
@@ -118,7 +116,7 @@ class GridLinearizer:
         bounds = {name: (lo, hi) for name, lo, hi in self._bounds}
         mid = {}
         one = self.values({}, 1)
-        defaults = [one[k] for k in self._sym.parameters]
+        defaults = [one[k] for k in self.plant.parameter_names]
         for k, v in nominal.items():
             lo, hi = bounds.get(k, (None, None))
             a = float(np.asarray(lo(*defaults), float).ravel()[0]) if lo is not None else None

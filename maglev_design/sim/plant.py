@@ -1,14 +1,20 @@
-"""The spec's nonlinear model as numpy functions, lambdified once, batched over parameter points.
+"""The spec's nonlinear model as numpy functions, batched over parameter points.
 
-``f(x, u)``, ``h(x)``, ``dh/dt`` and the Jacobians come from the same sympy expressions
-:class:`~maglev_design.model.plant.PlantBuilder` linearises (the spec strings went through the
-restricted parser; ``sympy.lambdify`` turns those sympy objects, never spec text, into numpy
-code).  Every function takes arrays: states ``(n, B)``, inputs ``(m, B)`` and parameter values of
-shape ``(B,)`` (or scalars), so one call evaluates ``B`` operating points at once.
+``f(x, u)`` and the Jacobians come from the model's numeric plan
+(:mod:`maglev_design.model.plan`: the sympy expressions :class:`~maglev_design.model.plant.PlantBuilder`
+linearises, kept as strings for the restricted parser) compiled for numpy by
+:mod:`maglev_design.sim.arrays`, so a sweep after a design never imports sympy.  Without a plan
+(cold, or a model the plan cannot express) they are ``sympy.lambdify`` of those expressions, as
+``h``, ``dh/dt`` and the symbolic right-hand side of a simulation always are (built on first use;
+the spec strings went through the restricted parser, and lambdify turns sympy objects, never spec
+text, into numpy code).  Every function takes arrays: states ``(n, B)``, inputs ``(m, B)`` and
+parameter values of shape ``(B,)`` (or scalars), so one call evaluates ``B`` operating points at
+once.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -40,29 +46,43 @@ class NonlinearPlant:
     >>> plant.f(np.array([[0.008], [0.0], [0.284]]), np.array([[0.154]]), plant.parameters())  # doctest: +SKIP
     """
 
-    def __init__(self, spec: Spec):
+    def __init__(self, spec: Spec, *, plan: bool = True):
         if spec.model is None:
             raise ModelError(
                 "simulation needs a nonlinear model (the spec gives a linear plant only)",
                 key="model",
             )
-        import sympy
-
-        from maglev_design.model.linearize import jacobians
-        from maglev_design.model.nonlinear import symbolic_model
-
         self.spec = spec
         model = spec.model
-        self._sympy = sympy
-        constants = [p.name for p in spec.parameters] + [d.name for d in spec.derived]
-        sym = symbolic_model(model, constants)
         self.states = model.state_names
         self.inputs = model.input_names
         self.outputs = tuple(o.name for o in model.outputs)
-        self.parameter_names = tuple(sym.parameters)
-        args = [*sym.states, *sym.inputs, *sym.parameters.values()]
-        self._f = sympy.lambdify(args, list(sym.f), "numpy")
-        self._h = sympy.lambdify(args, list(sym.h), "numpy")
+        #: the symbolic model's constants, in its order: the parameters, then the derived ones
+        self.parameter_names = tuple(p.name for p in spec.parameters) + tuple(
+            d.name for d in spec.derived
+        )
+        self.n, self.m, self.p = len(self.states), len(self.inputs), len(self.outputs)
+        self._shapes = [(self.n, self.n), (self.n, self.m), (self.p, self.n), (self.p, self.m)]
+        self._lambdas: dict = {}
+        numeric = _planned_functions(spec, self._args()) if plan else None
+        #: where ``f`` and the Jacobians come from: ``"plan"`` (sympy never imported) or ``"sympy"``
+        self.route = "sympy" if numeric is None else "plan"
+        self._f, self._jac = numeric or self._lambdified("numeric")
+
+    def _args(self) -> list[str]:
+        return [*self.states, *self.inputs, *self.parameter_names]
+
+    @functools.cached_property
+    def _symbolic(self):
+        """``(SymbolicModel, dy/dt expressions)``: the sympy model, built on first use (``f`` and
+        the Jacobians without a numeric plan; ``h``, ``dh/dt``, the input-dependence flags and
+        :meth:`expressions` always: the simulator's right-hand side is symbolic anyway)."""
+        import sympy
+
+        from maglev_design.model.nonlinear import symbolic_model
+
+        sym = symbolic_model(self.spec.model, list(self.parameter_names))
+        assert tuple(sym.parameters) == self.parameter_names
         ydot = [
             sum(
                 (sympy.diff(h, x) * fx for x, fx in zip(sym.states, sym.f, strict=True)),
@@ -70,16 +90,43 @@ class NonlinearPlant:
             )
             for h in sym.h
         ]
-        self.output_depends_on_input = any(sympy.diff(h, u) != 0 for h in sym.h for u in sym.inputs)
-        self.derivative_depends_on_input = any(
-            sympy.simplify(sympy.diff(y, u)) != 0 for y in ydot for u in sym.inputs
-        )
-        self._ydot = sympy.lambdify(args, ydot, "numpy")
-        A, B, C, D = jacobians(sym)
-        self._jac = [sympy.lambdify(args, list(M), "numpy") for M in (A, B, C, D)]
-        self._shapes = [M.shape for M in (A, B, C, D)]
-        self.n, self.m, self.p = len(self.states), len(self.inputs), len(self.outputs)
-        self._symbolic = (sym, ydot)
+        return sym, ydot
+
+    def _lambdified(self, what: str):
+        """``sympy.lambdify`` of ``"numeric"`` (``f`` and ``[A, B, C, D]``), ``"h"`` or ``"ydot"``,
+        each built once, when first asked for."""
+        if what not in self._lambdas:
+            import sympy
+
+            sym, ydot = self._symbolic
+            args = [*sym.states, *sym.inputs, *sym.parameters.values()]
+            if what == "numeric":
+                from maglev_design.model.linearize import jacobians
+
+                fun = (
+                    sympy.lambdify(args, list(sym.f), "numpy"),
+                    [sympy.lambdify(args, list(M), "numpy") for M in jacobians(sym)],
+                )
+            else:
+                fun = sympy.lambdify(args, list(sym.h) if what == "h" else ydot, "numpy")
+            self._lambdas[what] = fun
+        return self._lambdas[what]
+
+    @functools.cached_property
+    def output_depends_on_input(self) -> bool:
+        """Whether an output depends on an input directly (symbolically, ``dh/du != 0``)."""
+        import sympy
+
+        sym, _ = self._symbolic
+        return any(sympy.diff(h, u) != 0 for h in sym.h for u in sym.inputs)
+
+    @functools.cached_property
+    def derivative_depends_on_input(self) -> bool:
+        """Whether an output's derivative ``dh/dx · f`` depends on an input (symbolically)."""
+        import sympy
+
+        sym, ydot = self._symbolic
+        return any(sympy.simplify(sympy.diff(y, u)) != 0 for y in ydot for u in sym.inputs)
 
     def expressions(self, values: Mapping[str, float]):
         """sympy ``(states, inputs, f, h, dy/dt)`` with the parameter values substituted (one point)."""
@@ -121,11 +168,11 @@ class NonlinearPlant:
 
     def h(self, x: np.ndarray, u: np.ndarray, params: Sequence) -> np.ndarray:
         """Outputs, shape ``(p, B)``."""
-        return _stack(self._h(*x, *u, *params), x.shape[1:])
+        return _stack(self._lambdified("h")(*x, *u, *params), x.shape[1:])
 
     def ydot(self, x: np.ndarray, u: np.ndarray, params: Sequence) -> np.ndarray:
         """``dh/dx · f``: the exact output derivative (used by a continuous derivative action)."""
-        return _stack(self._ydot(*x, *u, *params), x.shape[1:])
+        return _stack(self._lambdified("ydot")(*x, *u, *params), x.shape[1:])
 
     def jacobians(self, x: np.ndarray, u: np.ndarray, params: Sequence) -> tuple[np.ndarray, ...]:
         """``A, B, C, D`` at ``B`` points, each of shape ``(B, rows, cols)``."""
@@ -135,6 +182,21 @@ class NonlinearPlant:
             flat = _stack(fun(*x, *u, *params), batch)  # (rows*cols, B)
             out.append(np.moveaxis(flat.reshape(rows, cols, *batch), (0, 1), (-2, -1)))
         return tuple(out)
+
+
+def _planned_functions(spec: Spec, args: list[str]):
+    """``(f, [A, B, C, D])`` as positional numpy functions of ``args`` from the model's numeric
+    plan (:mod:`maglev_design.model.plan`: the same sympy expressions, kept as strings for the
+    restricted parser), or ``None`` while the plan is cold or the model has none."""
+    from maglev_design.model.plan import load_plan
+    from maglev_design.sim.arrays import positional
+
+    plan = load_plan(spec) if spec.operating_point is not None else None
+    if plan is None:
+        return None
+    f = positional([e.tree for e in plan["f"]], args)
+    jac = [positional([e.tree for row in M for e in row], args) for M in plan["jacobian"]]
+    return f, jac
 
 
 @dataclass(frozen=True)

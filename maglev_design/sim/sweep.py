@@ -1,7 +1,7 @@
 """Robustness sweep: one design's fixed controller over a grid of parameter values, vectorised.
 
-At every grid point the plant is linearised at its own equilibrium (solved symbolically once, the
-roots lambdified), the design's law (:mod:`maglev_design.sim.law`) is closed around it and the
+At every grid point the plant is linearised at its own equilibrium (batched Newton on the model's
+numeric plan, :mod:`maglev_design.sim.grid`), the design's law (:mod:`maglev_design.sim.law`) is closed around it and the
 loop is evaluated with batched numpy: ``numpy.linalg.eigvals`` of the stacked closed-loop
 matrices (stability, dominant pole, damping), the loop frequency response on a common grid
 (gain margins both ways and the phase margin, :mod:`maglev_design.margins`) and a batched step response (overshoot, settling time, final value).
@@ -12,6 +12,7 @@ Pure: returns arrays; printing, CSV and plots belong to the CLI.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import math
 import os
@@ -337,9 +338,10 @@ def run_sweep(
     ``frozen_blocks`` they stay at the nominal one, as a design fixed at its nominal gap sees it.
 
     ``progress(done, total)`` is called after every chunk.  ``jobs > 1`` evaluates chunks in
-    worker processes: forked from this one where the platform can (they share its linearizer
-    and law), else started afresh (each loads ``spec_path`` with ``overrides`` and receives the
-    law).  The design is never run again in a worker.  Examples: ``docs/verification.md``
+    ``jobs`` processes: this one and ``jobs - 1`` children forked from it where the platform can
+    (they share its linearizer and law, :func:`_chunks_forked`), else ``jobs`` workers started
+    afresh (each loads ``spec_path`` with ``overrides`` and receives the law).  The design is
+    never run again in a worker, and the figures are those of one process to the bit.  Examples: ``docs/verification.md``
     and ``tests/test_sweep.py``.
     """
     from maglev_design.sim.closed_loop import default_t_end, designed, law_of, loop_structure
@@ -362,13 +364,9 @@ def run_sweep(
     lin = GridLinearizer(spec, plant, nominal)
     work = {"lin": lin, "law": law, "fwd": fwd, "fbk": fbk, "frozen": frozen}
     if jobs > 1 and len(chunks) > 1:
-        # forked workers start with this process' linearizer and law in memory: nothing to
-        # import, load, derive or design again, so even a modest grid gains from a second core
-        _WORKER.update(work)
-        try:
-            parts = _chunks_in_workers(chunks, horizon, jobs, None, chunk, total, progress)
-        finally:
-            _WORKER.clear()
+        # forked children start with this process' linearizer and law in memory: nothing to
+        # import, load, derive or design again; this process works on the chunks too
+        parts = _chunks_forked(work, chunks, horizon, jobs, chunk, total, progress)
     else:
         parts = _chunks_here(work, chunks, horizon, chunk, total, progress)
     return _sweep_result(name, axes, pts, parts, law.dt)
@@ -397,6 +395,89 @@ def _chunk_of(work: dict, points, horizon) -> dict:
     )
 
 
+def _chunks_forked(work: dict, chunks, horizon, jobs, chunk, total, progress) -> list[dict]:
+    """Every chunk, shared out between this process and ``jobs - 1`` forked children.
+
+    Each process takes the next chunk not yet taken (a counter in shared memory), so a process
+    the machine gives less CPU simply takes fewer; a child sends what it computed in one message
+    when no chunk is left.  The parts are put back in grid order, so the figures are those of one
+    process to the bit.  A chunk a child did not deliver (it failed or died) is computed here,
+    which also raises its error as a one-process sweep would.
+    """
+    ctx = _fork_context()
+    shared = _Shared(ctx.RawValue("l", 0), ctx.RawValue("l", 0), ctx.Lock())
+    children = []
+    try:
+        for _ in range(min(jobs, len(chunks)) - 1):
+            recv, send = ctx.Pipe(duplex=False)
+            proc = ctx.Process(
+                target=_child_share, args=(work, chunks, horizon, shared, send), daemon=True
+            )
+            proc.start()
+            send.close()
+            children.append((proc, recv))
+
+        def report():
+            if progress:
+                progress(min(shared.finished.value * chunk, total), total)
+
+        parts = _share(work, chunks, horizon, shared, report)
+        for _proc, recv in children:
+            with contextlib.suppress(EOFError, OSError):  # a child that died: see below
+                parts.update(recv.recv())
+    finally:
+        for proc, recv in children:
+            recv.close()
+            proc.join()
+    for i, pt in enumerate(chunks):
+        if i not in parts:
+            parts[i] = _chunk_of(work, pt, horizon)
+    if progress:
+        progress(total, total)
+    return [parts[i] for i in range(len(chunks))]
+
+
+@dataclass(frozen=True)
+class _Shared:
+    """What the processes of a forked sweep share: the next chunk to take, the chunks done."""
+
+    taken: object  # multiprocessing RawValue
+    finished: object
+    lock: object
+
+
+def _share(work: dict, chunks, horizon, shared: _Shared, report=None) -> dict[int, dict]:
+    """Chunks taken one at a time until none is left: ``{chunk index: figures}``."""
+    parts = {}
+    while True:
+        with shared.lock:
+            i = shared.taken.value
+            shared.taken.value = i + 1
+        if i >= len(chunks):
+            return parts
+        parts[i] = _chunk_of(work, chunks[i], horizon)
+        with shared.lock:
+            shared.finished.value += 1
+        if report:
+            report()
+
+
+def _child_share(work: dict, chunks, horizon, shared: _Shared, send) -> None:
+    """A forked child's share, sent back in one message (nothing when it fails: the parent
+    computes those chunks itself and raises what they raise)."""
+    try:
+        parts = _share(work, chunks, horizon, shared)
+    except KeyboardInterrupt:  # Ctrl-C reaches the whole process group: the parent stops too
+        send.close()
+        return
+    except Exception:  # the parent computes these chunks again and raises what they raise
+        parts = {}
+    try:
+        send.send(parts)
+    finally:
+        send.close()
+
+
 def _fork_context():
     """The ``fork`` start method where the platform has it (POSIX), else ``None``."""
     import multiprocessing
@@ -408,15 +489,12 @@ def _fork_context():
 
 
 def _chunks_in_workers(chunks, horizon, jobs, init, chunk, total, progress) -> list[dict]:
-    """Chunks in ``jobs`` worker processes: forked with ``_WORKER`` set (``init`` None), or
-    started afresh, each loading the spec and receiving the law (``init``, see _worker_init)."""
+    """Chunks in ``jobs`` worker processes started afresh (no ``fork``), each loading the spec
+    and receiving the law (``init``, see :func:`_worker_init`)."""
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     parts: list[dict | None] = [None] * len(chunks)
-    if init is None:
-        kwargs = {"mp_context": _fork_context()}
-    else:
-        kwargs = {"initializer": _worker_init, "initargs": init}
+    kwargs = {"initializer": _worker_init, "initargs": init}
     with ProcessPoolExecutor(max_workers=jobs, **kwargs) as pool:
         futs = {pool.submit(_worker_chunk, pt, horizon): i for i, pt in enumerate(chunks)}
         for done, fut in enumerate(as_completed(futs), start=1):
