@@ -1,7 +1,7 @@
 """The E-I design after a parameter edit beside the Octave peer, and ``sweep -j 1`` beside ``-j 2``.
 
     python benchmarks/design_sweep.py [--runs 5] [--before /path/to/other/checkout]
-                                      [--no-design] [--no-sweep]
+                                      [--no-design] [--no-sweep] [--priority]
 
 Whole processes, interleaved (one run of each command in turn, so the shared machine's load hits
 them alike), medians of wall time and of CPU time (user + system of the child and its waited-for
@@ -16,7 +16,11 @@ children, from ``os.wait4``), and their ratios:
   ``-j 2`` (issue 17: ``-j 2`` at least 1.6x faster on two cores, by wall), a new ``--set g=...``
   each run, and the sweep phase alone as the command reports it (``N points in X s``); then, in
   one process, the serial part before the sweep and ``run_sweep`` with 1 and 2 jobs (the CPU of
-  this process and of its forked children).
+  this process and of its forked children).  ``--before DIR`` times that checkout's sweeps too.
+
+``--priority`` runs each command in a session of its own weighted as nice -20.  Linux shares the
+CPU between sessions (autogroup), not processes: while other sessions keep both cores busy,
+``-j 2`` gets no more CPU than ``-j 1`` and the wall ratio says nothing about the code.
 """
 
 from __future__ import annotations
@@ -41,11 +45,39 @@ PEERS = next(
 EI, MLS = "specs/ei_levitator.yaml", "specs/inteco_mls.yaml"
 
 
+#: ``--priority``: each measured command in a session of its own whose scheduling group weighs
+#: as nice -20 (see :func:`_own_group`)
+PRIORITY = {"on": False}
+
+
+def _own_group() -> None:
+    """In the child before exec: a new session, hence a new autogroup, weighted as nice -20.
+
+    With ``kernel.sched_autogroup_enabled`` (Linux' default) the CPU is shared fairly between
+    sessions, not processes: while other sessions keep both cores busy, the two processes of
+    ``sweep -j 2`` share the one session's share and cannot run faster than ``-j 1``, whatever the
+    code does.  Weighting the measured session approximates an idle machine (needs
+    CAP_SYS_NICE; without it the weight stays and only the new session remains).
+    """
+    os.setsid()
+    try:
+        with open("/proc/self/autogroup", "w") as f:
+            f.write("-20")
+    except OSError:
+        pass
+
+
 def run(cmd: list[str], cwd: Path, env: dict) -> tuple[float, float, str]:
     """``(wall s, CPU s, stderr)`` of one child process (and its children)."""
     start = time.perf_counter()
     proc = subprocess.Popen(
-        cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+        cmd,
+        cwd=cwd,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_own_group if PRIORITY["on"] else None,
     )
     err = proc.stderr.read()
     _, status, usage = os.wait4(proc.pid, 0)
@@ -85,24 +117,33 @@ def rows(args, cache: Path) -> list[tuple[str, object, Path, dict]]:
                 )
             )
     if not args.no_sweep:
-        cmd, env = maglev()
-        env["MAGLEV_CACHE_DIR"] = str(cache / "sweep")
-        over = ["--over", "m=30g..60g:100", "--over", "x10=5mm..11mm:100"]
-        for jobs in (1, 2):
-            out.append(
-                (
-                    f"sweep 10^4, -j {jobs}",
-                    # a new spec value each run (and per -j): a sweep whose spec and options did
-                    # not change is served from the result cache and would time nothing
-                    lambda i, jobs=jobs: (
-                        cmd
-                        + ["sweep", MLS, "-d", "state_feedback", *over]
-                        + ["-j", str(jobs), "--set", f"g={9.78 + 1e-6 * (2 * i + jobs)}"]
-                    ),
-                    ROOT,
-                    env,
-                )
+        for checkout in (None, args.before) if args.before else (None,):
+            out += _sweep_rows(cache, checkout)
+    return out
+
+
+def _sweep_rows(cache: Path, checkout: Path | None) -> list:
+    """``sweep -j 1`` and ``-j 2`` over 10^4 points (of ``checkout``, or this one)."""
+    out = []
+    cmd, env = maglev(checkout)
+    tag = "" if checkout is None else ", before"
+    env["MAGLEV_CACHE_DIR"] = str(cache / f"sweep{tag.strip(', ')}")
+    over = ["--over", "m=30g..60g:100", "--over", "x10=5mm..11mm:100"]
+    for jobs in (1, 2):
+        out.append(
+            (
+                f"sweep 10^4, -j {jobs}{tag}",
+                # a new spec value each run (and per -j): a sweep whose spec and options did
+                # not change is served from the result cache and would time nothing
+                lambda i, jobs=jobs: (
+                    cmd
+                    + ["sweep", MLS, "-d", "state_feedback", *over]
+                    + ["-j", str(jobs), "--set", f"g={9.78 + 1e-6 * (2 * i + jobs)}"]
+                ),
+                checkout or ROOT,
+                env,
             )
+        )
     return out
 
 
@@ -162,7 +203,14 @@ def main() -> None:
     ap.add_argument("--before", type=Path, default=None, help="another checkout to time too")
     ap.add_argument("--no-design", action="store_true")
     ap.add_argument("--no-sweep", action="store_true")
+    ap.add_argument(
+        "--priority",
+        action="store_true",
+        help="run each command in a session of its own weighted as nice -20 (Linux autogroup): "
+        "on a machine other sessions keep busy, the wall ratios then approach an idle machine's",
+    )
     args = ap.parse_args()
+    PRIORITY["on"] = args.priority
     with tempfile.TemporaryDirectory(prefix="maglev-bench-") as tmp:
         table = rows(args, Path(tmp))
         for _, cmd, cwd, env in table:  # warm-up: page cache, formula cache, .pyc files
@@ -180,7 +228,10 @@ def main() -> None:
         )
         for k, v in times.items()
     }
-    print(f"{args.runs} interleaved runs, medians; load average {os.getloadavg()[0]:.1f}")
+    print(
+        f"{args.runs} interleaved runs, medians; load average {os.getloadavg()[0]:.1f}"
+        + ("; each run in its own session at autogroup nice -20" if args.priority else "")
+    )
     print(f"{'run':<24}{'wall s':>9}{'CPU s':>9}{'phase s':>9}")
     for k, (w, c, p) in med.items():
         print(f"{k:<24}{w:>9.3f}{c:>9.3f}{'' if p is None else f'{p:9.3f}':>9}")
@@ -189,14 +240,17 @@ def main() -> None:
         for k in ("E-I design, edited", "E-I design, before"):
             if k in med:
                 print(f"{k} / Octave: {med[k][0] / ow:.1f}x wall, {med[k][1] / oc:.1f}x CPU")
-    if "sweep 10^4, -j 1" in med:
-        (w1, c1, p1), (w2, c2, p2) = med["sweep 10^4, -j 1"], med["sweep 10^4, -j 2"]
+    for tag in ("", ", before"):
+        if f"sweep 10^4, -j 1{tag}" not in med:
+            continue
+        (w1, c1, p1), (w2, c2, p2) = med[f"sweep 10^4, -j 1{tag}"], med[f"sweep 10^4, -j 2{tag}"]
         ratio = w1 / w2
         verdict = "within budget" if ratio >= SPEEDUP_BUDGET else "UNDER budget"
-        print(f"sweep -j 1 / -j 2: {ratio:.2f}x wall (whole process; {verdict} >= ", end="")
+        print(f"sweep{tag} -j 1 / -j 2: {ratio:.2f}x wall (whole process; {verdict} >= ", end="")
         print(f"{SPEEDUP_BUDGET}x)", end="")
         print(f", {p1 / p2:.2f}x sweep phase" if p1 and p2 else "", end="")
         print(f"; CPU {c1:.2f} s vs {c2:.2f} s")
+    if "sweep 10^4, -j 1" in med:
         phases()
 
 

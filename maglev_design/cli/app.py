@@ -472,8 +472,8 @@ def sweep(
             "--jobs",
             "-j",
             min=1,
-            help="Worker processes. The grid is evaluated vectorised in one process; more jobs "
-            "only pay off for very large grids and may well be slower (measure with -j 1 first).",
+            help="Processes sharing the grid's chunks (this one and N-1 forked). On a small "
+            "grid or a busy machine more jobs may well be slower (measure with -j 1 first).",
         ),
     ] = 1,
     worst: Annotated[
