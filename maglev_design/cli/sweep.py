@@ -175,7 +175,6 @@ def _sweep_with_progress(dr, design, axes, jobs, spec_path, overrides, frozen_bl
     import time
 
     from rich.console import Console
-    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
     from maglev_design.sim.sweep import run_sweep
 
@@ -184,6 +183,18 @@ def _sweep_with_progress(dr, design, axes, jobs, spec_path, overrides, frozen_bl
         total *= a.values.size
     econ = Console(file=sys.stderr)
     t0 = time.perf_counter()
+    options = {
+        "jobs": jobs,
+        "spec_path": str(spec_path),
+        "overrides": overrides,
+        "frozen_blocks": frozen_blocks,
+    }
+    if not econ.is_terminal:  # no bar to draw: rich.progress is not even imported
+        res = run_sweep(dr, design, axes, **options)
+        _report_rate(res, time.perf_counter() - t0, jobs)
+        return res
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
     with Progress(
         TextColumn("sweep {task.description}"),
         BarColumn(),
@@ -198,17 +209,18 @@ def _sweep_with_progress(dr, design, axes, jobs, spec_path, overrides, frozen_bl
             dr,
             design,
             axes,
-            jobs=jobs,
-            spec_path=str(spec_path),
-            overrides=overrides,
             progress=lambda done, _tot: prog.update(task, completed=done),
-            frozen_blocks=frozen_blocks,
+            **options,
         )
-    el = time.perf_counter() - t0
-    err(
-        f"{res.size} points in {el:.2f} s ({res.size / el:.0f} points/s, {jobs} job{'s' if jobs > 1 else ''})"
-    )
+    _report_rate(res, time.perf_counter() - t0, jobs)
     return res
+
+
+def _report_rate(res, seconds: float, jobs: int) -> None:
+    err(
+        f"{res.size} points in {seconds:.2f} s ({res.size / seconds:.0f} points/s, "
+        f"{jobs} job{'s' if jobs > 1 else ''})"
+    )
 
 
 def _fmt(path: Path) -> str:

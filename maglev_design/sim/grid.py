@@ -13,11 +13,15 @@ class GridLinearizer:
     """Equilibrium and Jacobians of a spec's model at many parameter points at once.
 
     The equilibrium unknowns (``operating_point.solve``) are found by a batched Gauss-Newton
-    iteration on ``f(x, u) = 0`` with the lambdified Jacobians, started at the nominal equilibrium
-    (so every point continues the nominal root); points where it does not converge, or lands
-    outside the states'/inputs' bounds, are tried again from other starts, batched too (see
-    :meth:`linearize`).  ``tests/test_sweep_routes.py`` checks the validity against the exact
-    per-point roots of :class:`~maglev_design.model.plant.PlantBuilder`.
+    iteration on ``f(x, u) = 0`` with the plant's Jacobians (the numeric plan's, or lambdified
+    while it is cold: :class:`~maglev_design.sim.plant.NonlinearPlant`), started at the nominal
+    equilibrium (so every point continues the nominal root); points where it does not converge,
+    or lands outside the states'/inputs' bounds, are tried again from other starts, batched too
+    (see :meth:`linearize`).  The derived constants, fixed values and bounds are the spec's
+    expressions evaluated with numpy (:mod:`maglev_design.sim.arrays`), so no sympy is needed.
+    ``tests/test_sweep_routes.py`` checks the validity against the exact per-point roots of
+    :class:`~maglev_design.model.plant.PlantBuilder`; ``tests/test_sweep_plan.py`` the numbers
+    against the lambdified route.
     """
 
     def __init__(
