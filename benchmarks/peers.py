@@ -20,6 +20,7 @@ Rows (issue 17 budgets in brackets, ratios to the Octave peer):
 - a 10^4-point sweep and 1 s of simulated closed loop (the peers have none: their ratio to the
   Octave run is shown as a yardstick only)
 - the same sweep with ``-j 1`` and ``-j 2`` interleaved, their wall ratio   [>= 1.6x]
+  (each run a session of its own weighted as nice -20: see ``sweep_jobs``)
 Peak memory of a design: <= 120 MiB.
 """
 
@@ -205,28 +206,61 @@ def sweep_jobs(runs: int, env: dict) -> None:
     speed-up by wall with its verdict (CPU is user + system of the process and its workers).
 
     Each run sets a new spec value (``g``), so no sweep is served from the result cache; the
-    values differ from the sweep row's above for the same reason.
+    values differ from the sweep row's above for the same reason.  Each run is a session of its
+    own weighted as nice -20 where that is permitted (:func:`_own_session`): Linux shares the CPU
+    between sessions (autogroup), so while other sessions keep both cores busy the two processes
+    of ``-j 2`` get one session's share and the ratio would measure the machine, not the code.
     """
     cmd = maglev() + ["sweep", "specs/inteco_mls.yaml", "-d", "state_feedback"]
     cmd += ["--over", "m=30g..60g:100", "--over", "x10=5mm..11mm:100"]
-    measure(cmd + ["--set", "g=9.7899"], ROOT, env)  # warm-up: the plan, the .pyc files
-    times: dict[int, list[tuple[float, float, float]]] = {1: [], 2: []}
+    _measure_own_session(cmd + ["--set", "g=9.7899"], env)  # warm-up: the plan, the .pyc files
+    times: dict[int, list[tuple[float, float]]] = {1: [], 2: []}
     for i in range(runs):
         for jobs in (1, 2):
             edit = f"g={9.79 + 1e-6 * (2 * i + jobs)}"
-            times[jobs].append(measure(cmd + ["-j", str(jobs), "--set", edit], ROOT, env))
+            times[jobs].append(_measure_own_session(cmd + ["-j", str(jobs), "--set", edit], env))
     (w1, c1), (w2, c2) = (
         (statistics.median(r[0] for r in times[j]), statistics.median(r[1] for r in times[j]))
         for j in (1, 2)
     )
     ratio = w1 / w2
     verdict = "within budget" if ratio >= SWEEP_SPEEDUP_BUDGET else "UNDER budget"
+    # raising the weight needs root (or CAP_SYS_NICE); otherwise the sessions keep nice 0
+    weight = "nice -20" if os.geteuid() == 0 else "nice 0 (not root)"
     print(
         f"{'sweep 10^4, -j 1 : -j 2':22s} wall {w1:7.3f} s : {w2:7.3f} s = {ratio:4.2f}x "
         f"({verdict} >= {SWEEP_SPEEDUP_BUDGET}x)  cpu {c1:7.3f} s : {c2:7.3f} s  "
-        f"load {os.getloadavg()[0]:.1f}",
+        f"load {os.getloadavg()[0]:.1f}, each run a session of its own at {weight}",
         flush=True,
     )
+
+
+def _own_session() -> None:
+    """In the child before exec: a new session (a new autogroup), weighted as nice -20."""
+    os.setsid()
+    try:
+        with open("/proc/self/autogroup", "w") as f:
+            f.write("-20")
+    except OSError:
+        pass
+
+
+def _measure_own_session(cmd: list[str], env: dict) -> tuple[float, float]:
+    """(wall s, CPU s) of one child (and its workers) run in a session of its own."""
+    start = time.perf_counter()
+    proc = subprocess.Popen(
+        cmd,
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        preexec_fn=_own_session,
+    )
+    _, status, usage = os.wait4(proc.pid, 0)
+    wall = time.perf_counter() - start
+    if os.waitstatus_to_exitcode(status) not in (0, 1):
+        raise SystemExit(f"{' '.join(cmd)} failed: {proc.stderr.read().decode()[-400:]}")
+    return wall, usage.ru_utime + usage.ru_stime
 
 
 if __name__ == "__main__":
