@@ -133,20 +133,26 @@ print(int(res.stable.sum()), "sympy" in sys.modules)
 
 def test_a_sweep_after_a_parameter_edit_does_not_import_sympy(tmp_path):
     """Structural (not timed): once the plan is warm, neither the design nor the sweep's plant
-    (nor its forked workers) import sympy."""
-    env = {**os.environ, "MAGLEV_CACHE_DIR": str(tmp_path)}
-    out = []
-    for edit, jobs in (("g=9.78", "1"), ("g=9.7802", "2")):
-        run = subprocess.run(
-            [sys.executable, "-c", SWEEP_SCRIPT, edit, jobs],
-            cwd=ROOT,
-            env=env,
-            capture_output=True,
-            text=True,
-            check=True,
-        )
-        out.append(run.stdout.split())
-    assert out == [["3", "True"], ["3", "False"]]  # the first design wrote the plan
+    (nor its forked workers) import sympy; with the package's shipped plan it is warm from the
+    first run."""
+
+    def runs(env, cache):
+        out = []
+        for edit, jobs in (("g=9.78", "1"), ("g=9.7802", "2")):
+            run = subprocess.run(
+                [sys.executable, "-c", SWEEP_SCRIPT, edit, jobs],
+                cwd=ROOT,
+                env={**env, "MAGLEV_CACHE_DIR": str(tmp_path / cache)},
+                capture_output=True,
+                text=True,
+                check=True,
+            )
+            out.append(run.stdout.split())
+        return out
+
+    disk_only = {**os.environ, "MAGLEV_PRECOMPUTED": "0"}
+    assert runs(disk_only, "a") == [["3", "True"], ["3", "False"]]  # the first wrote the plan
+    assert runs(os.environ, "b") == [["3", "False"], ["3", "False"]]
 
 
 @pytest.fixture(scope="module")
