@@ -76,9 +76,11 @@ def _wrap_pi(a):
 
 def _crossings(f: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(row, k, a)``: ``f`` changes sign (or is zero) between columns ``k`` and ``k + 1``."""
-    s = np.sign(f)
-    ok = np.isfinite(f[:, :-1]) & np.isfinite(f[:, 1:])
-    hit = ok & ((s[:, :-1] != s[:, 1:]) | (s[:, :-1] == 0))
+    s, fin = np.sign(f), np.isfinite(f)
+    hit = s[:, :-1] != s[:, 1:]
+    hit |= s[:, :-1] == 0
+    hit &= fin[:, :-1]
+    hit &= fin[:, 1:]
     i, k = np.nonzero(hit)
     with np.errstate(all="ignore"):
         d = f[i, k] - f[i, k + 1]
@@ -126,7 +128,6 @@ def bracketed_root(f, a: float, fa: float, b: float, fb: float) -> float:
             if side == -1:
                 fb *= 0.5
             side = -1
-    return float(c)
     return float(c)
 
 
@@ -176,53 +177,67 @@ def _between(w: np.ndarray, k: np.ndarray, a: np.ndarray) -> np.ndarray:
     return np.where(a >= 1, w[k + 1], w[k] + step)
 
 
+def _first_min(rows: np.ndarray, key: np.ndarray, N: int) -> np.ndarray:
+    """Per row, the position (in ``rows``/``key``) of the row's smallest key, the earliest of
+    equal keys (what a loop keeping the first strictly smaller value picks); ``-1``: none."""
+    best = np.full(N, -1)
+    if rows.size:
+        order = np.lexsort((key, rows))  # by row, then key; lexsort is stable
+        r = rows[order]
+        first = np.r_[True, r[1:] != r[:-1]]
+        best[r[first]] = order[first]
+    return best
+
+
 def _gain_limits(w, L, evaluate):
+    """``(up, wup, down, wdown)``: the nearest phase crossing each way, every row at once."""
     N = L.shape[0]
-    up, down = np.full(N, _INF), np.full(N, _INF)
-    wup, wdown = np.full(N, np.nan), np.full(N, np.nan)
     i, k, a = _crossings(L.imag)
-    wc = _between(w, k, a)
-    for j, (n, kk) in enumerate(zip(i, k, strict=True)):
-        x = wc[j]
-        if evaluate is not None and 0 < a[j] < 1:
-            x = _polish(evaluate, lambda v: complex(v).imag, w[kk], w[kk + 1], x)
-            value = complex(evaluate(x)).real
-        else:
-            value = (
-                L[n, kk].real + a[j] * (L[n, kk + 1].real - L[n, kk].real)
-                if a[j] < 1
-                else (L[n, kk + 1].real)
-            )
-        if not value < 0:
-            continue
-        db = -20 * math.log10(-value)  # 20 log10 of the factor 1/|L|
-        if db >= 0 and db < up[n]:
-            up[n], wup[n] = db, x
-        elif db < 0 and -db < down[n]:
-            down[n], wdown[n] = -db, x
-    return up, wup, down, wdown
+    x = _between(w, k, a)
+    lo, hi = L[i, k].real, L[i, k + 1].real
+    value = np.where(a < 1, lo + a * (hi - lo), hi)
+    if evaluate is not None:  # one loop: polish the crossings strictly between grid points
+        for j in np.nonzero((a > 0) & (a < 1))[0]:
+            x[j] = _polish(evaluate, lambda v: complex(v).imag, w[k[j]], w[k[j] + 1], x[j])
+            value[j] = complex(evaluate(x[j])).real
+    neg = np.nonzero(value < 0)[0]
+    i, x = i[neg], x[neg]
+    # math.log10, not numpy's: numpy's differs in the last bit for about 1 % of arguments, and
+    # these figures are printed in full; the negative crossings are a few per loop
+    db = np.array([-20 * math.log10(-v) for v in value[neg].tolist()], dtype=float)
+    limits = []
+    for side, key in ((db >= 0, db), (db < 0, -db)):  # 20 log10 of the factor 1/|L|
+        sel = np.nonzero(side)[0]
+        best = _first_min(i[sel], key[sel], N)
+        has = best >= 0
+        lim, at = np.full(N, _INF), np.full(N, np.nan)
+        lim[has], at[has] = key[sel][best[has]], x[sel][best[has]]
+        limits += [lim, at]
+    return tuple(limits)
 
 
 def _phase_limits(w, L, evaluate):
+    """``(pm, dm, wgc)``: the gain crossover nearest to ``-1`` and the delay margin, every row."""
     N = L.shape[0]
-    pm, dm, wgc = np.full(N, _INF), np.full(N, _INF), np.full(N, np.nan)
     with np.errstate(all="ignore"):
         lm = np.log(np.abs(L))
     i, k, a = _crossings(lm)
-    wc = _between(w, k, a)
-    for j, (n, kk) in enumerate(zip(i, k, strict=True)):
-        x = wc[j]
-        if evaluate is not None and 0 < a[j] < 1:
-            x = _polish(evaluate, lambda v: math.log(abs(complex(v))), w[kk], w[kk + 1], x)
-            value = complex(evaluate(x))
-        else:
-            value = L[n, kk] + a[j] * (L[n, kk + 1] - L[n, kk])
-        if not (np.isfinite(x) and x > 0):
-            continue
-        margin = float(_wrap_pi(np.angle(value) + math.pi))
-        if abs(math.degrees(margin)) < abs(pm[n]):
-            pm[n], wgc[n] = math.degrees(margin), x
-        dm[n] = min(dm[n], (margin % (2 * math.pi)) / x)
+    x = _between(w, k, a)
+    value = L[i, k] + a * (L[i, k + 1] - L[i, k])
+    if evaluate is not None:  # one loop: polish the crossings strictly between grid points
+        for j in np.nonzero((a > 0) & (a < 1))[0]:
+            lg = lambda v: math.log(abs(complex(v)))  # noqa: E731
+            x[j] = _polish(evaluate, lg, w[k[j]], w[k[j] + 1], x[j])
+            value[j] = complex(evaluate(x[j]))
+    keep = np.nonzero(np.isfinite(x) & (x > 0))[0]
+    i, x, value = i[keep], x[keep], value[keep]
+    margin = _wrap_pi(np.angle(value) + math.pi)
+    deg = np.degrees(margin)
+    pm, dm, wgc = np.full(N, _INF), np.full(N, _INF), np.full(N, np.nan)
+    best = _first_min(i, np.abs(deg), N)
+    has = best >= 0
+    pm[has], wgc[has] = deg[best[has]], x[best[has]]
+    np.minimum.at(dm, i, np.mod(margin, 2 * math.pi) / x)
     return pm, dm, wgc
 
 
@@ -252,8 +267,29 @@ def frequency_grid(poles: np.ndarray, dt: float | None, count: int = 600) -> np.
     return np.concatenate(grid)
 
 
+def tf_response(tf, w: np.ndarray) -> np.ndarray:
+    """``L(jw)`` (or ``L(e^{jwT})``) of a :class:`~maglev_design.lti.TransferFunction` on an array ``w``.
+
+    One Horner pass (``numpy.polyval``) over the whole array: elementwise the same operations as
+    evaluating one frequency at a time, so the values are bit for bit those of a per-point loop
+    (tested, with python-control's frequency response as the second route).
+
+    >>> from maglev_design.lti import TransferFunction
+    >>> complex(tf_response(TransferFunction((2.0,), (1.0, 1.0, 0.0)), np.array([1.0]))[0])
+    (-1-1j)
+    """
+    num, den = np.asarray(tf.num, float), np.asarray(tf.den, float)
+    w = np.asarray(w, dtype=float)
+    v = np.exp(1j * w * tf.dt) if tf.dt else 1j * w
+    with np.errstate(all="ignore"):
+        return np.polyval(num, v) / np.polyval(den, v)
+
+
 def tf_margins(tf) -> LoopMargins:
     """Margins of the loop ``1 + tf = 0`` (a :class:`~maglev_design.lti.TransferFunction`).
+
+    The response is evaluated on the whole 4000-point grid at once (:func:`tf_response`); only the
+    crossings' polish evaluates single frequencies.
 
     Examples
     --------
@@ -270,11 +306,9 @@ def tf_margins(tf) -> LoopMargins:
     w = frequency_grid(roots, tf.dt, 4000)
 
     def evaluate(x: float) -> complex:
-        v = complex(np.exp(1j * x * tf.dt)) if tf.dt else 1j * x
-        return complex(np.polyval(num, v) / np.polyval(den, v))
+        return complex(tf_response(tf, np.array([x]))[0])
 
-    with np.errstate(all="ignore"):
-        L = np.array([[evaluate(x) for x in w]])
+    L = tf_response(tf, w)[None]
     if not tf.dt:
         n = np.trim_zeros(num, "f")
         lead = n[0] / den[0] if n.size == den.size else 0.0

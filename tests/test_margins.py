@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from maglev_design.lti import TransferFunction
-from maglev_design.margins import tf_margins
+from maglev_design.margins import tf_margins, tf_response
 from tests.sim_common import MLS_DESIGNS, ei_run, mls_run
 
 control = pytest.importorskip("control")
@@ -62,6 +62,23 @@ def test_stable_plants_limit_matches_pole_count(tf):
     k = m.gain_factor_up
     assert _closed_loop_stable(tf, 1.0)
     assert _closed_loop_stable(tf, k * 0.999) and not _closed_loop_stable(tf, k * 1.001)
+
+
+@pytest.mark.parametrize("tf", _cases(), ids=lambda t: f"{t.num}/{t.den}@{t.dt}")
+def test_grid_response_is_the_per_point_response(tf):
+    """``tf_response`` on the whole grid at once: bit for bit the per-frequency Horner evaluation
+    that tf_margins used before (so no margin moves), and python-control's response to 1e-12."""
+    w = np.concatenate([[0.0], np.logspace(-3, 3, 1500)])
+    if tf.dt:
+        w = np.append(w[w < math.pi / tf.dt], math.pi / tf.dt)
+    num, den = np.asarray(tf.num, float), np.asarray(tf.den, float)
+    one = [complex(np.exp(1j * x * tf.dt)) if tf.dt else 1j * x for x in w]
+    with np.errstate(all="ignore"):  # the pole of a type 1 loop at w = 0
+        per_point = np.array([complex(np.polyval(num, v) / np.polyval(den, v)) for v in one])
+    got = tf_response(tf, w)
+    assert np.array_equal(got.view(float), per_point.view(float), equal_nan=True)
+    x = np.exp(1j * w[1:] * tf.dt) if tf.dt else 1j * w[1:]  # w > 0 (python-control warns at 0)
+    np.testing.assert_allclose(got[1:], tf.to_control()(x), rtol=1e-12)
 
 
 def test_crossing_at_nyquist_frequency():
@@ -153,3 +170,113 @@ def test_sweep_rows_use_the_same_margins():
     m = loop_margins(run, "pd")
     assert res.gain_margin_down[0] == pytest.approx(m.gain_margin_down_db, abs=0.02)
     assert res.phase_margin[0] == pytest.approx(m.phase_margin_deg, abs=0.05)
+
+
+def _control_loop_gain(Aol, Bol, Col, dt, w):
+    """python-control's response of ``-Col (xI - Aol)^-1 Bol`` (the loop broken at the law output)."""
+    sys = control.ss(Aol, Bol, -Col, np.zeros((1, 1)), dt if dt else 0)
+    return np.asarray(sys(np.exp(1j * w * dt) if dt else 1j * w)).ravel()
+
+
+@pytest.mark.parametrize("dt", [None, 0.002])
+def test_loop_gain_kernel_against_python_control(dt):
+    """``LinearLoop.loop_gain`` (a product of pole ratios, batched) against python-control's state
+    space response, row by row, on random loops; a second call (cached poles) is the same."""
+    from maglev_design.sim.linear_loop import LinearLoop
+
+    rng = np.random.default_rng(7)
+    N, nz = 6, 4
+    Aol = rng.normal(size=(N, nz, nz)) * 30
+    if dt:
+        Aol = np.stack([np.eye(nz) + dt * a for a in Aol])
+    Bol, Col = rng.normal(size=(N, nz, 1)), rng.normal(size=(N, 1, nz)) * 20
+    A = Aol + Bol @ Col
+    loop = LinearLoop(A, Bol, Bol * 0, Col, dt, Aol, Bol, Col)
+    w = np.logspace(-1, 4, 700)
+    if dt:
+        w = w[w < math.pi / dt]
+    got = loop.loop_gain(w)
+    for n in range(N):
+        want = _control_loop_gain(Aol[n], Bol[n], Col[n], dt, w)
+        assert np.all(np.abs(got[n] - want) <= 1e-10 * (1 + np.abs(want))), n
+    assert np.array_equal(loop.loop_gain(w), got)
+    assert np.array_equal(loop.poles(), np.linalg.eigvals(A))
+
+
+def test_loop_gain_of_the_shipped_designs_against_python_control():
+    for _run, name, (_, law, loop) in _design_loops():
+        w = np.logspace(-1, 3.4, 400)
+        want = _control_loop_gain(loop.Aol[0], loop.Bol[0], loop.Col[0], law.dt, w)
+        got = loop.loop_gain(w)[0]
+        assert np.all(np.abs(got - want) <= 1e-9 * (1 + np.abs(want))), name
+
+
+def _per_crossing_margins(w, L):
+    """The rules of :mod:`maglev_design.margins` as a plain loop over rows and grid intervals
+    (the form response_margins had before it was vectorised): the second route of the test below."""
+    out = []
+    for row in L:
+        up = down = pm = dm = math.inf
+        wup = wdown = wgc = math.nan
+        for kk in range(len(w) - 1):
+            f0, f1 = row[kk].imag, row[kk + 1].imag
+            if np.isfinite(f0) and np.isfinite(f1) and (np.sign(f0) != np.sign(f1) or f0 == 0):
+                a = float(np.clip(f0 / (f0 - f1), 0, 1)) if f0 != f1 else 0.0
+                x = w[kk + 1] if a >= 1 else w[kk] + (a * (w[kk + 1] - w[kk]) if a > 0 else 0.0)
+                v = (
+                    row[kk + 1].real
+                    if a >= 1
+                    else row[kk].real + a * (row[kk + 1].real - row[kk].real)
+                )
+                if v < 0:
+                    db = -20 * math.log10(-v)
+                    if 0 <= db < up:
+                        up, wup = db, x
+                    elif db < 0 and -db < down:
+                        down, wdown = -db, x
+            with np.errstate(all="ignore"):
+                g0, g1 = np.log(np.abs(row[kk])), np.log(np.abs(row[kk + 1]))
+            if np.isfinite(g0) and np.isfinite(g1) and (np.sign(g0) != np.sign(g1) or g0 == 0):
+                a = float(np.clip(g0 / (g0 - g1), 0, 1)) if g0 != g1 else 0.0
+                x = w[kk + 1] if a >= 1 else w[kk] + (a * (w[kk + 1] - w[kk]) if a > 0 else 0.0)
+                v = row[kk] + a * (row[kk + 1] - row[kk])
+                if x > 0:
+                    margin = (np.angle(v) + math.pi + math.pi) % (2 * math.pi) - math.pi
+                    margin = math.pi if margin == -math.pi else margin
+                    if abs(math.degrees(margin)) < abs(pm):
+                        pm, wgc = math.degrees(margin), x
+                    dm = min(dm, (margin % (2 * math.pi)) / x)
+        out.append((up, down, pm, dm, wgc, wup, wdown))
+    return np.array(out).T
+
+
+@pytest.mark.parametrize("dt", [None, 0.01])
+def test_batched_margins_equal_a_loop_over_crossings(dt):
+    """``response_margins`` on 60 random loops at once against the per-crossing loop above."""
+    from maglev_design.margins import frequency_grid, response_margins
+
+    rng = np.random.default_rng(11)
+    N, nz = 60, 4
+    w = frequency_grid(rng.normal(size=nz) * 40, dt, 300)
+    x = np.exp(1j * w * dt) if dt else 1j * w
+    p = rng.normal(size=(N, nz)) * 40 + 1j * rng.normal(size=(N, nz)) * 40
+    z = rng.normal(size=(N, nz - 1)) * 40
+    k = 10 ** rng.uniform(0, 3, size=(N, 1))
+    if dt:  # the same loops mapped to the z-plane
+        p, z, k = np.exp(p * dt), np.exp(z * dt), k / 1e3
+    L = (
+        k
+        * np.prod(x[None, :, None] - z[:, None, :], -1)
+        / np.prod(x[None, :, None] - p[:, None, :], -1)
+    )
+    L[:, w == 0] = L[:, w == 0].real
+    if dt:
+        L[:, -1] = L[:, -1].real
+    m = response_margins(w, L, dt)
+    got = [getattr(m, f) for f in ("gain_margin_up_db", "gain_margin_down_db", "phase_margin_deg")]
+    got += [m.delay_margin, m.gain_crossover, m.phase_crossover_up, m.phase_crossover_down]
+    want = _per_crossing_margins(w, L)
+    assert np.isfinite(want[0]).sum() > 2 and np.isfinite(want[1]).sum() > 2  # both ways occur
+    assert np.isfinite(want[2]).sum() > 10
+    for g, r in zip(got, want, strict=True):
+        np.testing.assert_allclose(g, r, rtol=1e-13, atol=0)

@@ -7,6 +7,7 @@ simulator's step-size rule.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -34,27 +35,33 @@ class LinearLoop:
     #: the fed-back (measured) signal ``y_m = Cm z``: the plant output through the feedback blocks
     Cm: np.ndarray | None = None
 
+    @cached_property
+    def _eigenvalues(self) -> tuple[np.ndarray, np.ndarray]:
+        """Closed- and open-loop poles, ``(N, nz)`` each, computed once per loop (the margins'
+        polish evaluates the loop gain one frequency at a time)."""
+        return np.linalg.eigvals(self.A), np.linalg.eigvals(self.Aol)
+
     def poles(self) -> np.ndarray:
         """Closed-loop poles, ``(N, nz)`` (batched ``numpy.linalg.eigvals``)."""
-        return np.linalg.eigvals(self.A)
+        return self._eigenvalues[0].copy()
 
     def loop_gain(self, w: np.ndarray) -> np.ndarray:
         """``L(jw)`` (or ``L(e^{jwT})``), ``(N, len(w))``, of the loop broken at the law output.
 
         The closed loop is ``1 + L = 0`` (negative-feedback convention, whatever the design's sign).
+        SISO: ``det(xI - Aol - Bol Col) = det(xI - Aol)·(1 - Col (xI - Aol)^-1 Bol)``, so
+        ``L = prod(x - p_cl)/prod(x - p_ol) - 1`` from two batched eigvals (robust to repeated
+        poles), taken as a product of the ratios ``(x - p_cl_i)/(x - p_ol_i)``: bounded factors,
+        no overflow, a few flops per pole instead of two complex logarithms and an exponential
+        (the sum-of-logs form it replaces was ~8x slower and, where ``|L|`` is small, lost about
+        two more digits to the ``- 1``; both compared in the tests with python-control).
         """
         x = np.exp(1j * w * self.dt) if self.dt else 1j * w
-        nz = self.Aol.shape[-1]
-        # SISO: det(xI - Aol - Bol Col) = det(xI - Aol)·(1 - Col (xI - Aol)^-1 Bol), so
-        # L = prod(x - p_cl)/prod(x - p_ol) - 1 from two batched eigvals (robust to repeated poles)
-        p_cl = np.linalg.eigvals(self.A)
-        p_ol = np.linalg.eigvals(self.Aol)
+        p_cl, p_ol = self._eigenvalues
+        ratio = np.ones((p_cl.shape[0], x.shape[0]), dtype=complex)
         with np.errstate(all="ignore"):
-            ratio = np.exp(
-                np.sum(np.log(x[None, :, None] - p_cl[:, None, :]), axis=-1)
-                - np.sum(np.log(x[None, :, None] - p_ol[:, None, :]), axis=-1)
-            )
-        del nz
+            for i in range(p_cl.shape[1]):
+                ratio *= (x[None, :] - p_cl[:, i : i + 1]) / (x[None, :] - p_ol[:, i : i + 1])
         return ratio - 1.0
 
 
