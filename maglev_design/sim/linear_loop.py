@@ -58,11 +58,16 @@ class LinearLoop:
         """
         x = np.exp(1j * w * self.dt) if self.dt else 1j * w
         p_cl, p_ol = self._eigenvalues
-        ratio = np.ones((p_cl.shape[0], x.shape[0]), dtype=complex)
-        with np.errstate(all="ignore"):
+        ratio = np.ones((p_cl.shape[0], x.shape[0]), complex)
+        top, bottom = np.empty_like(ratio), np.empty_like(ratio)
+        with np.errstate(all="ignore"):  # in place: no fresh (N, F) temporaries per pole
             for i in range(p_cl.shape[1]):
-                ratio *= (x[None, :] - p_cl[:, i : i + 1]) / (x[None, :] - p_ol[:, i : i + 1])
-        return ratio - 1.0
+                np.subtract(x, p_cl[:, i : i + 1], out=top)
+                np.subtract(x, p_ol[:, i : i + 1], out=bottom)
+                np.divide(top, bottom, out=top)
+                ratio *= top
+        ratio -= 1.0
+        return ratio
 
 
 def _blk(A, batch):
