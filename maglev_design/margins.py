@@ -81,7 +81,7 @@ def _crossings(f: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     hit |= s[:, :-1] == 0
     hit &= fin[:, :-1]
     hit &= fin[:, 1:]
-    i, k = np.nonzero(hit)
+    i, k = np.divmod(np.flatnonzero(hit), hit.shape[1])  # np.nonzero's order, faster in 1-D
     with np.errstate(all="ignore"):
         d = f[i, k] - f[i, k + 1]
         a = np.where(d != 0, f[i, k] / np.where(d != 0, d, 1.0), 0.0)
@@ -164,8 +164,7 @@ def response_margins(
     if dt:
         ends |= np.isclose(w, math.pi / dt, rtol=1e-12, atol=0)
     L[:, ends] = L[:, ends].real
-    with np.errstate(all="ignore"):
-        L = np.where(np.isfinite(L), L, np.nan)
+    L[~np.isfinite(L)] = np.nan
     up, wup, down, wdown = _gain_limits(w, L, evaluate)
     pm, dm, wgc = _phase_limits(w, L, evaluate)
     return MarginArrays(up, down, pm, dm, wgc, wup, wdown)
