@@ -18,6 +18,8 @@ continuous and sampled loops alike.
 
 Frequencies are rad/s; ``L`` is evaluated at ``jw`` or ``e^{jwT}``.  Crossings are located on the
 grid and interpolated linearly; with ``evaluate`` (one loop) they are polished by root finding.
+The grid is evaluated as whole arrays and the crossings of all ``N`` loops are picked at once;
+only the polish evaluates single frequencies.
 """
 
 from __future__ import annotations

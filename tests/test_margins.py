@@ -280,3 +280,30 @@ def test_batched_margins_equal_a_loop_over_crossings(dt):
     assert np.isfinite(want[2]).sum() > 10
     for g, r in zip(got, want, strict=True):
         np.testing.assert_allclose(g, r, rtol=1e-13, atol=0)
+
+
+def test_loop_gain_kernel_against_a_40_digit_reference():
+    """Where ``|L|`` is small (``L = ratio - 1`` cancels), the pole-ratio product keeps 12 digits
+    of ``L`` itself, against mpmath at 40 digits with the same poles (the sum-of-logs form it
+    replaced is off by 2.1e-11 relative here and would fail)."""
+    mpmath = pytest.importorskip("mpmath")
+    from maglev_design.sim.linear_loop import LinearLoop
+
+    rng = np.random.default_rng(0)
+    N, nz = 3, 5
+    Aol = rng.normal(size=(N, nz, nz)) * 100
+    Bol, Col = rng.normal(size=(N, nz, 1)), rng.normal(size=(N, 1, nz)) * 50
+    loop = LinearLoop(Aol + Bol @ Col, Bol, Bol * 0, Col, None, Aol, Bol, Col)
+    w = np.logspace(-1, 5, 120)
+    got = loop.loop_gain(w)
+    p_cl, p_ol = np.linalg.eigvals(loop.A), np.linalg.eigvals(Aol)
+    ref = np.empty_like(got)
+    with mpmath.workdps(40):
+        for n in range(N):
+            for j, x in enumerate(w):
+                s, r = mpmath.mpc(0, x), mpmath.mpf(1)
+                for a, b in zip(p_cl[n], p_ol[n], strict=True):
+                    r *= (s - mpmath.mpc(a)) / (s - mpmath.mpc(b))
+                ref[n, j] = complex(r - 1)
+    assert np.min(np.abs(ref)) < 1e-3  # the loop gain does get small on this grid
+    assert np.max(np.abs(got - ref) / np.abs(ref)) < 2e-12  # measured 6.9e-13

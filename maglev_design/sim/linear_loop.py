@@ -52,9 +52,10 @@ class LinearLoop:
         SISO: ``det(xI - Aol - Bol Col) = det(xI - Aol)·(1 - Col (xI - Aol)^-1 Bol)``, so
         ``L = prod(x - p_cl)/prod(x - p_ol) - 1`` from two batched eigvals (robust to repeated
         poles), taken as a product of the ratios ``(x - p_cl_i)/(x - p_ol_i)``: bounded factors,
-        no overflow, a few flops per pole instead of two complex logarithms and an exponential
-        (the sum-of-logs form it replaces was ~8x slower and, where ``|L|`` is small, lost about
-        two more digits to the ``- 1``; both compared in the tests with python-control).
+        no overflow, a few flops per pole instead of two complex logarithms and an exponential.
+        The sum-of-logs form it replaces was ~8x slower and, where ``|L|`` is small, lost one to
+        two more digits to the ``- 1`` (against a 40-digit reference); both checks, and one
+        against python-control's state-space response, are in ``tests/test_margins.py``.
         """
         x = np.exp(1j * w * self.dt) if self.dt else 1j * w
         p_cl, p_ol = self._eigenvalues
