@@ -37,6 +37,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from design_sweep import _own_group  # benchmarks/ is the script's directory: on sys.path
+
 ROOT = Path(__file__).resolve().parent.parent
 #: ``../shared/peers`` of the checkout, or of an ancestor (a worktree sits one level deeper)
 PEERS = next(
@@ -58,11 +60,19 @@ def maglev() -> list[str]:
     return [exe] if exe else [sys.executable, "-m", "maglev_design"]
 
 
-def measure(cmd: list[str], cwd: Path, env: dict) -> tuple[float, float, float]:
-    """(wall s, CPU s, peak MiB) of one child process."""
+def measure(
+    cmd: list[str], cwd: Path, env: dict, own_session: bool = False
+) -> tuple[float, float, float]:
+    """(wall s, CPU s, peak MiB) of one child process (and its workers); ``own_session`` runs it
+    in a session of its own weighted as nice -20 (``design_sweep._own_group``)."""
     start = time.perf_counter()
     proc = subprocess.Popen(
-        cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
+        cmd,
+        cwd=cwd,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        preexec_fn=_own_group if own_session else None,
     )
     _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - start
@@ -216,18 +226,20 @@ def sweep_jobs(runs: int, env: dict) -> None:
 
     Each run sets a new spec value (``g``), so no sweep is served from the result cache; the
     values differ from the sweep row's above for the same reason.  Each run is a session of its
-    own weighted as nice -20 where that is permitted (:func:`_own_session`): Linux shares the CPU
-    between sessions (autogroup), so while other sessions keep both cores busy the two processes
-    of ``-j 2`` get one session's share and the ratio would measure the machine, not the code.
+    own weighted as nice -20 where that is permitted (``design_sweep._own_group``): Linux shares
+    the CPU between sessions (autogroup), so while other sessions keep both cores busy the two
+    processes of ``-j 2`` get one session's share and the ratio would measure the machine.
     """
     cmd = maglev() + ["sweep", "specs/inteco_mls.yaml", "-d", "state_feedback"]
     cmd += ["--over", "m=30g..60g:100", "--over", "x10=5mm..11mm:100"]
-    _measure_own_session(cmd + ["--set", "g=9.7899"], env)  # warm-up: the plan, the .pyc files
+    # warm-up: the plan, the .pyc files
+    measure(cmd + ["--set", "g=9.7899"], ROOT, env, own_session=True)
     times: dict[int, list[tuple[float, float]]] = {1: [], 2: []}
     for i in range(runs):
         for jobs in (1, 2):
             edit = f"g={9.79 + 1e-6 * (2 * i + jobs)}"
-            times[jobs].append(_measure_own_session(cmd + ["-j", str(jobs), "--set", edit], env))
+            run = measure(cmd + ["-j", str(jobs), "--set", edit], ROOT, env, own_session=True)
+            times[jobs].append(run[:2])
     (w1, c1), (w2, c2) = (
         (statistics.median(r[0] for r in times[j]), statistics.median(r[1] for r in times[j]))
         for j in (1, 2)
@@ -242,34 +254,6 @@ def sweep_jobs(runs: int, env: dict) -> None:
         f"load {os.getloadavg()[0]:.1f}, each run a session of its own at {weight}",
         flush=True,
     )
-
-
-def _own_session() -> None:
-    """In the child before exec: a new session (a new autogroup), weighted as nice -20."""
-    os.setsid()
-    try:
-        with open("/proc/self/autogroup", "w") as f:
-            f.write("-20")
-    except OSError:
-        pass
-
-
-def _measure_own_session(cmd: list[str], env: dict) -> tuple[float, float]:
-    """(wall s, CPU s) of one child (and its workers) run in a session of its own."""
-    start = time.perf_counter()
-    proc = subprocess.Popen(
-        cmd,
-        cwd=ROOT,
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        preexec_fn=_own_session,
-    )
-    _, status, usage = os.wait4(proc.pid, 0)
-    wall = time.perf_counter() - start
-    if os.waitstatus_to_exitcode(status) not in (0, 1):
-        raise SystemExit(f"{' '.join(cmd)} failed: {proc.stderr.read().decode()[-400:]}")
-    return wall, usage.ru_utime + usage.ru_stime
 
 
 if __name__ == "__main__":
