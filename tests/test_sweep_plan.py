@@ -134,7 +134,9 @@ print(int(res.stable.sum()), "sympy" in sys.modules)
 def test_a_sweep_after_a_parameter_edit_does_not_import_sympy(tmp_path):
     """Structural (not timed): once the plan is warm, neither the design nor the sweep's plant
     (nor its forked workers) import sympy."""
-    env = {**os.environ, "MAGLEV_CACHE_DIR": str(tmp_path)}
+    # the shipped plans off: the first run is cold (its plant's output no longer imports sympy,
+    # so with a shipped plan neither run would)
+    env = {**os.environ, "MAGLEV_CACHE_DIR": str(tmp_path), "MAGLEV_PRECOMPUTED": "0"}
     out = []
     for edit, jobs in (("g=9.78", "1"), ("g=9.7802", "2")):
         run = subprocess.run(

@@ -23,6 +23,7 @@ from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
+from maglev_design.errors import ExpressionError
 from maglev_design.spec.expr import Expression
 
 _FUNCTIONS = {
@@ -122,3 +123,147 @@ def positional(trees: Sequence[tuple], names: Sequence[str]) -> Callable[..., li
         return [fn(env) for fn in fns]
 
     return call
+
+
+def needed_expressions(model, symbols: set[str]) -> list[tuple[str, tuple]]:
+    """The model's named expressions that formulas using ``symbols`` need (directly or through
+    one another), as ``(name, tree)`` in the model's order (each uses only earlier ones)."""
+    wanted = set(symbols)
+    keep = []
+    for name, expr in reversed(model.expressions):
+        if name in wanted:
+            keep.append((name, expr.tree))
+            wanted |= expr.symbols
+    return keep[::-1]
+
+
+def model_outputs(model, names: Sequence[str]) -> Callable[..., list]:
+    """``fn(*values)`` -> every output ``h`` of a spec's nonlinear model on numpy arrays, from the
+    spec's own trees (the named expressions it uses evaluated first), with ``values`` in the
+    order of ``names`` (states, inputs, constants): what ``sympy.lambdify`` of the symbolic
+    model's ``h`` computes, without sympy."""
+    used = {s for o in model.outputs for s in o.equation.symbols}
+    steps = [(n, compile_tree(t)) for n, t in needed_expressions(model, used)]
+    fns = [compile_tree(o.equation.tree) for o in model.outputs]
+    order = tuple(names)
+
+    def call(*values):
+        env = dict(zip(order, values, strict=True))
+        for name, fn in steps:
+            env[name] = fn(env)
+        return [fn(env) for fn in fns]
+
+    return call
+
+
+# -- scalars: one point, python floats, the parameters folded in ----------------------------------
+#: what :func:`scalar_source` raises when a subtree of constants alone has no finite value
+#: (``1/0``, ``sqrt(-1)``, an overflow): the caller takes another route
+UNFOLDABLE = (ArithmeticError, ValueError, TypeError)
+
+
+def pow_scalar(a, b):
+    """``a**b`` of python numbers; a negative base to a fractional power (Python: a complex
+    number) raises :class:`~maglev_design.errors.ExpressionError` (a ``ValueError``, as
+    ``math.pow`` raises)."""
+    out = float(a) ** b if type(a) is int and type(b) is int else a**b
+    if type(out) is complex:
+        raise ExpressionError("math domain error (a negative number to a fractional power)")
+    return out
+
+
+#: the runtime names of the functions the generated source may call (nothing else is in scope)
+SCALAR_NAMESPACE = {
+    "_abs": abs, "_cos": math.cos, "_exp": math.exp, "_log": math.log, "_sin": math.sin,
+    "_sqrt": math.sqrt, "_tan": math.tan, "_tanh": math.tanh, "_min": min, "_max": max,
+    "_pow": pow_scalar,
+}  # fmt: skip
+_SCALAR_FUNCS = {name[1:]: fn for name, fn in SCALAR_NAMESPACE.items() if name != "_pow"}
+_SCALAR_OPS = {**_OPS, "pow": pow_scalar}
+_SYMBOLS = {"add": "+", "sub": "-", "mul": "*", "div": "/"}
+
+
+def literal(value) -> str:
+    """Python source of a number (``repr`` round-trips a float exactly); a non-finite one has no
+    literal and raises :class:`~maglev_design.errors.ExpressionError` (a ``ValueError``)."""
+    if type(value) is int:
+        return repr(value)
+    value = float(value)
+    if not math.isfinite(value):
+        raise ExpressionError(f"{value!r} has no literal")
+    return repr(value)
+
+
+def scalar_source(tree: tuple, names: Mapping[str, str], constants: Mapping[str, float]):
+    """Python source of ``tree`` on python floats, or its value when it depends on ``constants``
+    alone (a float, or an int literal).
+
+    The simulator's right-hand side is one generated function of the model's formulas (as
+    ``sympy.lambdify(..., "math")`` makes one), so that a simulation needs no sympy and a step
+    costs what lambdify's did (a closure per node costs four times as much).  No spec text
+    reaches the source: a name becomes the generated variable ``names[name]`` or the value of a
+    constant, a number its ``repr``, a function one of :data:`SCALAR_NAMESPACE`; every node is
+    parenthesised, and the leading constant operands of a chain are folded left to right (the
+    rounding of the printed formula).  Semantics are :mod:`math`'s, as lambdify's ``"math"``
+    module: ``sqrt``/``log`` of a negative number raise ``ValueError``, ``exp`` overflow
+    ``OverflowError``.  Raises one of :data:`UNFOLDABLE` when a constant subtree has no finite
+    value.
+
+    Examples
+    --------
+    >>> from maglev_design.spec.expr import parse_expression
+    >>> scalar_source(parse_expression("k*2*u**2 - max(x, 0)").tree, {"u": "z0", "x": "z1"}, {"k": 1.5})
+    '((3.0 * (z0 ** 2)) - _max(z1, 0))'
+    >>> scalar_source(parse_expression("sqrt(k) + 1").tree, {}, {"k": 4.0})
+    3.0
+    """
+    out = _source(tree, names, constants)
+    if not isinstance(out, str):
+        literal(out)  # a non-finite value has no literal
+    return out
+
+
+def _source(tree: tuple, names: Mapping[str, str], consts: Mapping[str, float]):
+    kind = tree[0]
+    if kind == "num":
+        return tree[1] if type(tree[1]) is int else float(tree[1])
+    if kind == "pi":
+        return math.pi
+    if kind == "name":
+        return consts[tree[1]] if tree[1] in consts else names[tree[1]]
+    if kind == "neg":
+        inner = _source(tree[1], names, consts)
+        return f"(-{inner})" if isinstance(inner, str) else -inner
+    if kind == "call":
+        args = [_source(a, names, consts) for a in tree[2]]
+        if not any(isinstance(a, str) for a in args):
+            return _SCALAR_FUNCS[tree[1]](*args)
+        return f"_{tree[1]}({', '.join(_text(a) for a in args)})"
+    acc = _source(tree[1], names, consts)
+    for op, sub in tree[2]:
+        rhs = _source(sub, names, consts)
+        if not isinstance(acc, str) and not isinstance(rhs, str):
+            acc = _SCALAR_OPS[op](acc, rhs)
+        elif op == "pow":
+            if type(rhs) is int:  # a float to an integer power: always real
+                acc = f"({_text(acc)} ** {rhs})"
+            else:
+                acc = f"_pow({_text(acc)}, {_text(rhs)})"
+        else:
+            acc = f"({_text(acc)} {_SYMBOLS[op]} {_text(rhs)})"
+    return acc
+
+
+def _text(value) -> str:
+    if isinstance(value, str):
+        return value
+    text = literal(value)
+    return f"({text})" if text.startswith("-") else text
+
+
+def compile_source(source: str, names: Sequence[str]) -> list[Callable]:
+    """The functions ``names`` defined by generated ``source`` (:func:`scalar_source` and plain
+    arithmetic on generated names only), with nothing but :data:`SCALAR_NAMESPACE` in scope."""
+    scope = {"__builtins__": {}, **SCALAR_NAMESPACE}
+    exec(compile(source, f"<maglev {names[0]}>", "exec"), scope)  # generated: no spec text
+    return [scope[name] for name in names]

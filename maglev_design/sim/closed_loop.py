@@ -34,6 +34,7 @@ from maglev_design.sim.integrate import (
 )
 from maglev_design.sim.law import Law, law_from_design, linear_loop, series
 from maglev_design.sim.measured import per_output_step, reference_in_measured_units, reference_note
+from maglev_design.sim.numeric_rhs import input_reaches_derivative
 from maglev_design.sim.plant import NonlinearPlant, OperatingPoints, operating_points
 from maglev_design.sim.reference import Reference, parse_reference
 from maglev_design.sim.response import response_figures, step_segments, summarize
@@ -88,11 +89,7 @@ def simulate(
     without limits.  ``forward``/``feedback`` are per-run lists of block transfer functions.
     Each run is integrated by RK4 on one compiled right-hand side (see :mod:`maglev_design.sim.rhs`).
     """
-    if (
-        law.derivative
-        and not linear
-        and (plant.derivative_depends_on_input or plant.output_depends_on_input)
-    ):
+    if law.derivative and not linear and input_reaches_derivative(plant):
         raise DesignError(
             "a continuous derivative action needs an output whose derivative does not depend on "
             "the input; simulate one of its discretisations instead"

@@ -88,6 +88,15 @@ def rk4_step(rhs, z: list, h: float, p0, p_mid, p1) -> list:
     ]
 
 
+def stepper(rhs):
+    """``step(z, h, p0, p_mid, p1)``: the written-out RK4 step a generated right-hand side
+    carries (:mod:`maglev_design.sim.numeric_rhs`, the same arithmetic), else :func:`rk4_step`."""
+    fused = getattr(rhs, "rk4", None)
+    if fused is None:
+        return lambda z, h, p0, p_mid, p1: rk4_step(rhs, z, h, p0, p_mid, p1)
+    return lambda z, h, p0, p_mid, p1: fused(*z, h, p0, p_mid, p1)
+
+
 def simulate_run(
     plant, ops, b, law: Law, reference, t_end, *, linear, lin, fw, fb, h, n_sub
 ) -> RunRecord:
@@ -138,6 +147,7 @@ def _integrate_continuous(plant, ops, b, law, reference, t_end, linear, lin, fw,
     rv = reference(np.arange(2 * steps + 1) * (h / 2)).tolist()
     z = [*ops.x0[:, b].tolist(), *([0.0] * (nf + nb + law.A.shape[0])), float(ops.y0[0, b])]
     every = max(1, steps // 6000)
+    step = stepper(rhs)
 
     def sample(t, z, r):
         yy, u, raw, v = out(*z, r)
@@ -147,7 +157,7 @@ def _integrate_continuous(plant, ops, b, law, reference, t_end, linear, lin, fw,
     try:
         for k in range(steps):
             r2 = rv[2 * k + 2]
-            z = rk4_step(rhs, z, h, rv[2 * k], rv[2 * k + 1], r2)
+            z = step(z, h, rv[2 * k], rv[2 * k + 1], r2)
             t = (k + 1) * h
             stop = valid.left(t, z)
             if (k + 1) % every == 0 or k == steps - 1 or stop:
@@ -179,7 +189,7 @@ def _integrate_sampled(plant, ops, b, law, reference, t_end, linear, lin, fw, fb
     new_step = getattr(law, "new_step", None)  # a law run by compiled C code (emit/c/sil.py)
     step_law = new_step() if new_step is not None else compile_sampled_law(law)
     xc = [0.0] * law.A.shape[0]
-    v_prev = 0.0
+    v_prev, step = 0.0, stepper(rhs)
     try:
         for k in range(samples):
             yy, ym = meas(*z)
@@ -187,7 +197,7 @@ def _integrate_sampled(plant, ops, b, law, reference, t_end, linear, lin, fw, fb
             if k == 0:
                 u, raw = out(*z, v_new if d_sub == 0 else v_prev)
                 rec.add(0.0, z[:n], u, v_new, yy, rv[0], u != raw)
-            z, sat = _hold_interval(rhs, out, z, hs, n_sub, d_sub, v_new, v_prev)
+            z, sat = _hold_interval(step, out, z, hs, n_sub, d_sub, v_new, v_prev)
             t = (k + 1) * T
             stop = valid.left(t, z)
             u, raw = out(*z, v_new)
@@ -200,12 +210,12 @@ def _integrate_sampled(plant, ops, b, law, reference, t_end, linear, lin, fw, fb
     return rec
 
 
-def _hold_interval(rhs, out, z, hs, n_sub, d_sub, v_new, v_prev):
+def _hold_interval(step, out, z, hs, n_sub, d_sub, v_new, v_prev):
     """One sample interval: the old output for ``d_sub`` substeps, then the new one."""
     sat = False
     for j in range(n_sub):
         v = v_new if j >= d_sub else v_prev
-        z = rk4_step(rhs, z, hs, v, v, v)
+        z = step(z, hs, v, v, v)
         if j == d_sub or j == 0:
             uu, rr = out(*z, v)
             sat = sat or uu != rr

@@ -64,7 +64,10 @@ class NonlinearPlant:
         self.n, self.m, self.p = len(self.states), len(self.inputs), len(self.outputs)
         self._shapes = [(self.n, self.n), (self.n, self.m), (self.p, self.n), (self.p, self.m)]
         self._lambdas: dict = {}
-        numeric = _planned_functions(spec, self._args()) if plan else None
+        #: the model's parsed numeric plan (None: cold, switched off, or no operating point);
+        #: the simulator builds its right-hand side from it (:mod:`maglev_design.sim.numeric_rhs`)
+        self.plan = _load_plan(spec) if plan else None
+        numeric = _planned_functions(self.plan, self._args()) if self.plan is not None else None
         #: where ``f`` and the Jacobians come from: ``"plan"`` (sympy never imported) or ``"sympy"``
         self.route = "sympy" if numeric is None else "plan"
         self._f, self._jac = numeric or self._lambdified("numeric")
@@ -167,7 +170,13 @@ class NonlinearPlant:
         return _stack(self._f(*x, *u, *params), x.shape[1:])
 
     def h(self, x: np.ndarray, u: np.ndarray, params: Sequence) -> np.ndarray:
-        """Outputs, shape ``(p, B)``."""
+        """Outputs, shape ``(p, B)`` (with a plan from the spec's own trees, no sympy)."""
+        if self.plan is not None:
+            from maglev_design.sim.arrays import model_outputs
+
+            fn = self._lambdas.get("h_arrays") or model_outputs(self.spec.model, self._args())
+            self._lambdas["h_arrays"] = fn
+            return _stack(fn(*x, *u, *params), x.shape[1:])
         return _stack(self._lambdified("h")(*x, *u, *params), x.shape[1:])
 
     def ydot(self, x: np.ndarray, u: np.ndarray, params: Sequence) -> np.ndarray:
@@ -184,16 +193,19 @@ class NonlinearPlant:
         return tuple(out)
 
 
-def _planned_functions(spec: Spec, args: list[str]):
+def _load_plan(spec: Spec) -> dict | None:
+    """The model's parsed numeric plan, or ``None`` while it is cold or the model has none."""
+    from maglev_design.model.plan import load_plan
+
+    return load_plan(spec) if spec.operating_point is not None else None
+
+
+def _planned_functions(plan: dict, args: list[str]):
     """``(f, [A, B, C, D])`` as positional numpy functions of ``args`` from the model's numeric
     plan (:mod:`maglev_design.model.plan`: the same sympy expressions, kept as strings for the
-    restricted parser), or ``None`` while the plan is cold or the model has none."""
-    from maglev_design.model.plan import load_plan
+    restricted parser)."""
     from maglev_design.sim.arrays import positional
 
-    plan = load_plan(spec) if spec.operating_point is not None else None
-    if plan is None:
-        return None
     f = positional([e.tree for e in plan["f"]], args)
     jac = [positional([e.tree for row in M for e in row], args) for M in plan["jacobian"]]
     return f, jac

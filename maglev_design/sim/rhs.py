@@ -1,7 +1,12 @@
-"""The closed loop's right-hand side, built symbolically once per run and lambdified (math module).
+"""The closed loop's right-hand side of one run: numeric first, else symbolic and lambdified.
 
 State of a continuous run: ``z = [x, xf, xb, xc, rf]`` (plant, forward blocks, feedback blocks,
 law, reference prefilter); of a sampled run ``zc = [x, xf, xb]`` with the law stepped apart.
+
+:func:`compile_run` takes the numeric route (:mod:`maglev_design.sim.numeric_rhs`: the model's
+plan and the loop's matrices, no sympy) when it can express the run, else the symbolic route
+below: the loop built as one sympy expression and lambdified (math module).  The symbolic route
+is also the numeric one's second route in the tests.
 """
 
 from __future__ import annotations
@@ -119,14 +124,39 @@ def _measured_rate(sympy, loop: _Loop, fb, b: int):
 
 
 def compile_run(
-    plant, ops: OperatingPoints, b: int, law: Law, fw, fb, *, linear: bool, lin, wf: float
+    plant,
+    ops: OperatingPoints,
+    b: int,
+    law: Law,
+    fw,
+    fb,
+    *,
+    linear: bool,
+    lin,
+    wf: float,
+    route: str = "auto",
 ):
-    """The run's right-hand side as one lambdified function of floats (math module).
+    """The run's right-hand side as functions of floats: ``(rhs, out, meas)``.
 
     Continuous law: ``rhs(z..., r) -> dz`` with ``z = [x, xf, xb, xc, rf]`` and
     ``out(z..., r) -> (y, u, u_unclipped, v)``.  Sampled law: ``rhs(zc..., v) -> dzc`` with
     ``zc = [x, xf, xb]``, ``meas(zc...) -> (y, y_measured)`` and ``out(zc..., v) -> (u, u_unclipped)``.
+    ``route``: ``"auto"`` (numeric when it can), ``"numeric"`` (``None`` when it cannot) or
+    ``"sympy"``.
     """
+    if route != "sympy":
+        from maglev_design.sim.numeric_rhs import numeric_run
+
+        funcs = numeric_run(plant, ops, b, law, fw, fb, linear=linear, lin=lin, wf=wf)
+        if funcs is not None or route == "numeric":
+            return funcs
+    return sympy_run(plant, ops, b, law, fw, fb, linear=linear, lin=lin, wf=wf)
+
+
+def sympy_run(
+    plant, ops: OperatingPoints, b: int, law: Law, fw, fb, *, linear: bool, lin, wf: float
+):
+    """:func:`compile_run`'s symbolic route: one sympy expression, lambdified (math module)."""
     import sympy
 
     loop = _open_loop(plant, ops, b, fw, fb, linear=linear, lin=lin)
@@ -177,7 +207,14 @@ def _continuous_rhs(sympy, loop: _Loop, law: Law, fb, b, wf, actuator, plant_rhs
 
 
 def compile_sampled_law(law: Law):
-    """``f(xc..., r, y, x...) -> (v, xc_next...)`` of a sampled law, lambdified (math module)."""
+    """``f(xc..., r, y, x...) -> (v, xc_next...)`` of a sampled law (its matrices as rows)."""
+    from maglev_design.sim.numeric_rhs import numeric_sampled_law
+
+    return numeric_sampled_law(law)
+
+
+def sympy_sampled_law(law: Law):
+    """:func:`compile_sampled_law` lambdified from sympy (math module): the tests' second route."""
     import sympy
 
     nc = law.A.shape[0]
