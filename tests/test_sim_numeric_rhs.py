@@ -10,10 +10,12 @@ different order, and the loops integrate that noise, so the deviations carry it,
 
 from __future__ import annotations
 
+import ast
 import dataclasses
 import functools
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -240,3 +242,46 @@ def test_a_simulation_after_an_edit_does_not_import_sympy(tmp_path, path, name, 
     *doc, last = done.stdout.strip().splitlines()
     assert last == "SYMPY False", done.stderr
     assert name in json.loads("\n".join(doc))["simulations"]
+
+
+_GENERATED = re.compile(r"^(?:[zdwbeac]\d+|y|dev|ym|rate|v|du|raw|u|r|vh|h|h2|h6|p0|pm|p1)$")
+
+
+@pytest.mark.parametrize("which, name", [("mls", "pd"), ("mls", "pid_z"), ("ei", "analog_outer")])
+def test_the_generated_source_holds_no_spec_text(monkeypatch, which, name):
+    """The right-hand side is Python source written from the trees: every name in it is a
+    generated variable or one of the namespace's functions, every constant a number."""
+    from maglev_design.sim import numeric_rhs
+    from maglev_design.sim.arrays import SCALAR_NAMESPACE, compile_source
+
+    sources = []
+    monkeypatch.setattr(
+        numeric_rhs,
+        "compile_source",
+        lambda src, names: sources.append(src) or compile_source(src, names),
+    )
+    plant, ops, law, lin, fw, fb = _setup(RUNS[which](), name)
+    for linear in (False, True):
+        assert numeric_rhs.numeric_run(plant, ops, 0, law, fw, fb, linear=linear, lin=lin, wf=9.0)
+    spec_names = set(plant.parameter_names) | set(plant.states) | set(plant.inputs)
+    for src in sources:
+        tree = ast.parse(src)
+        for node in ast.walk(tree):
+            assert not isinstance(node, (ast.Attribute, ast.Subscript, ast.Import, ast.ImportFrom))
+            if isinstance(node, ast.Constant):
+                assert type(node.value) in (int, float), node.value
+            if isinstance(node, ast.Call):
+                assert node.func.id in SCALAR_NAMESPACE or node.func.id == "rhs"
+            if isinstance(node, ast.Name):
+                assert _GENERATED.match(node.id) or node.id in SCALAR_NAMESPACE or node.id == "rhs"
+                assert node.id not in spec_names - {"u", "v", "r"}, node.id
+
+
+def test_a_spec_name_never_reaches_the_source():
+    from maglev_design.sim.arrays import scalar_source
+    from maglev_design.spec.expr import parse_expression
+
+    tree = parse_expression("exec*2 + open/k - sqrt(x)").tree
+    assert scalar_source(tree, {"exec": "z0", "open": "z1", "x": "z2"}, {"k": 4.0}) == (
+        "(((z0 * 2) + (z1 / 4.0)) - _sqrt(z2))"
+    )

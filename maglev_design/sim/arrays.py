@@ -12,6 +12,14 @@ Semantics are numpy's, as lambdify's were: ``sqrt`` of a negative number or ``1/
 inf (the callers mask invalid points) instead of the scalar evaluator's errors.
 ``tests/test_sweep_plan.py`` checks the closures against ``sympy.lambdify`` of the same models.
 
+One point at a time (the simulator's right-hand side, called four times per RK4 step) a closure
+per node costs four times what ``lambdify(..., "math")`` did, so :func:`scalar_source` writes a
+tree as Python source instead, the way lambdify does, but from generated tokens only: each name
+becomes a generated variable or the value of a constant, each number its ``repr``, each function
+one of :data:`SCALAR_NAMESPACE`; no spec text reaches the source, and :func:`compile_source`
+runs it with nothing else in scope (``tests/test_sim_numeric_rhs.py`` checks it against
+lambdify).
+
 Only numpy and the standard library are imported.
 """
 

@@ -191,8 +191,9 @@ def _integrate_sampled(plant, ops, b, law, reference, t_end, linear, lin, fw, fb
     xc = [0.0] * law.A.shape[0]
     v_prev, step = 0.0, stepper(rhs)
     try:
+        measured = meas(*z)
         for k in range(samples):
-            yy, ym = meas(*z)
+            yy, ym = measured  # of this sample's state: computed at the end of the last interval
             v_new, *xc = step_law(*xc, rv[k] - y0, ym, *[z[i] - x0[i] for i in range(n)])
             if k == 0:
                 u, raw = out(*z, v_new if d_sub == 0 else v_prev)
@@ -201,7 +202,8 @@ def _integrate_sampled(plant, ops, b, law, reference, t_end, linear, lin, fw, fb
             t = (k + 1) * T
             stop = valid.left(t, z)
             u, raw = out(*z, v_new)
-            rec.add(t, z[:n], u, v_new, meas(*z)[0], rv[min(k + 1, samples)], sat or u != raw)
+            measured = meas(*z)
+            rec.add(t, z[:n], u, v_new, measured[0], rv[min(k + 1, samples)], sat or u != raw)
             v_prev = v_new
             if stop:
                 break

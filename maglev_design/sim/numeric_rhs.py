@@ -50,7 +50,7 @@ def _dot(coefs, names: Sequence[str]) -> str:
     """``sum_j a_j names[j]`` over the nonzero ``a_j`` in column order (``names[j] == "0"``: a
     zero entry, left out), ``"0"`` when nothing is left."""
     terms = [
-        f"({_num(a)} * {s})"
+        _times(float(a), s)
         for a, s in zip(np.asarray(coefs, dtype=float).reshape(-1), names, strict=True)
         if a != 0.0 and s != "0"
     ]
@@ -58,6 +58,14 @@ def _dot(coefs, names: Sequence[str]) -> str:
     for t in terms[1:]:
         out = f"({out} + {t})"
     return out
+
+
+def _times(a: float, s: str) -> str:
+    """``a * s`` (``1.0 * s`` is ``s`` and ``-1.0 * s`` is ``-s`` exactly, infinities and NaN
+    included, so those multiplications are left out)."""
+    if a == 1.0:
+        return s
+    return f"(-{s})" if a == -1.0 else f"({_num(a)} * {s})"
 
 
 def _plus(a: str, b: str) -> str:
