@@ -209,12 +209,20 @@ def test_the_numerical_fallback_refuses_a_complex_root_and_checks_the_residual()
 def test_sympy_solve_runs_under_a_time_budget_and_falls_back(monkeypatch):
     """With a 1 ms budget sympy.solve cannot finish; nsolve from the guesses finds the same
     operating point, which the force balance m g = x3^2 (Femp1/Femp2) exp(-x1/Femp2) gives."""
+    import gc
+
     from maglev_design.model.plant import PlantBuilder
     from maglev_design.spec.load import load_spec
 
     monkeypatch.setenv("MAGLEV_SOLVE_SECONDS", "0.001")
     spec = load_spec(INTECO)
-    eq = PlantBuilder(spec).at().equilibrium
+    # no collection during the solve: a SIGALRM that lands in a gc callback (a plugin's, in a
+    # full run) is "ignored" there and the solve would finish without its time-out
+    gc.disable()
+    try:
+        eq = PlantBuilder(spec).at().equilibrium
+    finally:
+        gc.enable()
     v = spec.values()
     x3 = math.sqrt(v["m"] * v["g"] * v["Femp2"] / v["Femp1"] * math.exp(v["x10"] / v["Femp2"]))
     assert eq.values["x3"] == pytest.approx(x3, rel=1e-9)
