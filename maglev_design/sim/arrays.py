@@ -34,7 +34,8 @@ import numpy as np
 from maglev_design.errors import ExpressionError
 from maglev_design.spec.expr import Expression
 
-_FUNCTIONS = {
+#: the spec parser's functions as numpy ufuncs (also the reference signals' evaluator)
+NUMPY_FUNCTIONS = {
     "abs": np.abs,
     "cos": np.cos,
     "exp": np.exp,
@@ -95,7 +96,7 @@ def compile_tree(tree: tuple) -> Callable[[Env], object]:
                 return out
 
             return folded
-        fn, arg = _FUNCTIONS[tree[1]], args[0]
+        fn, arg = NUMPY_FUNCTIONS[tree[1]], args[0]
         return lambda env: fn(arg(env))
     return _compile_ops(tree)
 

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from maglev_design.errors import ExpressionError, UnitError
+from maglev_design.sim.arrays import NUMPY_FUNCTIONS
 from maglev_design.spec.expr import Expression, parse_expression
 from maglev_design.spec.units import dimension_name, parse_unit
 
@@ -135,18 +136,6 @@ def parse_reference(
 
 
 # -- vectorised evaluation of the checked tree ----------------------------------------------------
-_NUMPY = {
-    "abs": np.abs,
-    "cos": np.cos,
-    "exp": np.exp,
-    "log": np.log,
-    "sin": np.sin,
-    "sqrt": np.sqrt,
-    "tan": np.tan,
-    "tanh": np.tanh,
-}
-
-
 _SIGNALS = {
     "step": lambda t, at: np.where(t >= at, 1.0, 0.0),
     "square": lambda t, f: np.where(np.mod(t * f, 1.0) < 0.5, 1.0, -1.0),
@@ -180,7 +169,7 @@ def _call(name: str, args: list, t: np.ndarray):
     with np.errstate(all="ignore"):
         if name in _SIGNALS:
             return _SIGNALS[name](t, *args)
-        return _NUMPY[name](*args)
+        return NUMPY_FUNCTIONS[name](*args)
 
 
 def _collect_breaks(
