@@ -19,8 +19,9 @@ Rows (issue 17 budgets in brackets, ratios to the Octave peer):
 - E-I design after a parameter edit (a new ``--set M=...``)    [<= 6x]
 - a 10^4-point sweep and 1 s of simulated closed loop (the peers have none: their ratio to the
   Octave run is shown as a yardstick only)
-- the same sweep with ``-j 1`` and ``-j 2`` interleaved, their wall ratio   [>= 1.6x]
-  (each run a session of its own weighted as nice -20: see ``sweep_jobs``)
+- the same sweep with ``-j 1`` and ``-j 2`` interleaved: the wall ratio of the whole process and
+  of the sweep phase   [>= 1.6x]  (each run a session of its own weighted as nice -20: see
+  ``sweep_jobs``)
 Peak memory of a design: <= 120 MiB.
 """
 
@@ -28,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import compileall
+import math
 import os
 import shutil
 import statistics
@@ -37,7 +39,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from design_sweep import _own_group  # benchmarks/ is the script's directory: on sys.path
+import design_sweep  # benchmarks/ is the script's directory: on sys.path
 
 ROOT = Path(__file__).resolve().parent.parent
 #: ``../shared/peers`` of the checkout, or of an ancestor (a worktree sits one level deeper)
@@ -60,11 +62,8 @@ def maglev() -> list[str]:
     return [exe] if exe else [sys.executable, "-m", "maglev_design"]
 
 
-def measure(
-    cmd: list[str], cwd: Path, env: dict, own_session: bool = False
-) -> tuple[float, float, float]:
-    """(wall s, CPU s, peak MiB) of one child process (and its workers); ``own_session`` runs it
-    in a session of its own weighted as nice -20 (``design_sweep._own_group``)."""
+def measure(cmd: list[str], cwd: Path, env: dict) -> tuple[float, float, float]:
+    """(wall s, CPU s, peak MiB) of one child process."""
     start = time.perf_counter()
     proc = subprocess.Popen(
         cmd,
@@ -72,7 +71,6 @@ def measure(
         env=env,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
-        preexec_fn=_own_group if own_session else None,
     )
     _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - start
@@ -221,8 +219,10 @@ SWEEP_SPEEDUP_BUDGET = 1.6
 
 
 def sweep_jobs(runs: int, env: dict) -> None:
-    """``sweep -j 1`` and ``-j 2`` over the same 10^4 points, interleaved run by run, and the
-    speed-up by wall with its verdict (CPU is user + system of the process and its workers).
+    """``sweep -j 1`` and ``-j 2`` over the same 10^4 points, interleaved run by run: the speed-up
+    by wall of the whole process and of the sweep phase the command reports (``N points in X s``:
+    what ``-j`` parallelises; the start-up, the spec and the one design before it stay serial),
+    with the verdict (CPU is user + system of the process and its workers).
 
     Each run sets a new spec value (``g``), so no sweep is served from the result cache; the
     values differ from the sweep row's above for the same reason.  Each run is a session of its
@@ -230,30 +230,33 @@ def sweep_jobs(runs: int, env: dict) -> None:
     the CPU between sessions (autogroup), so while other sessions keep both cores busy the two
     processes of ``-j 2`` get one session's share and the ratio would measure the machine.
     """
+    design_sweep.PRIORITY["on"] = True
     cmd = maglev() + ["sweep", "specs/inteco_mls.yaml", "-d", "state_feedback"]
     cmd += ["--over", "m=30g..60g:100", "--over", "x10=5mm..11mm:100"]
-    # warm-up: the plan, the .pyc files
-    measure(cmd + ["--set", "g=9.7899"], ROOT, env, own_session=True)
-    times: dict[int, list[tuple[float, float]]] = {1: [], 2: []}
+    design_sweep.run(cmd + ["--set", "g=9.7899"], ROOT, env)  # warm-up: the plan, the .pyc files
+    times: dict[int, list[tuple[float, float, float]]] = {1: [], 2: []}
     for i in range(runs):
         for jobs in (1, 2):
             edit = f"g={9.79 + 1e-6 * (2 * i + jobs)}"
-            run = measure(cmd + ["-j", str(jobs), "--set", edit], ROOT, env, own_session=True)
-            times[jobs].append(run[:2])
-    (w1, c1), (w2, c2) = (
-        (statistics.median(r[0] for r in times[j]), statistics.median(r[1] for r in times[j]))
-        for j in (1, 2)
+            wall, cpu, err = design_sweep.run(cmd + ["-j", str(jobs), "--set", edit], ROOT, env)
+            times[jobs].append((wall, cpu, design_sweep._phase(err) or math.nan))
+    (w1, c1, p1), (w2, c2, p2) = (
+        tuple(statistics.median(r[k] for r in times[j]) for k in range(3)) for j in (1, 2)
     )
-    ratio = w1 / w2
-    met = "within budget" if ratio >= SWEEP_SPEEDUP_BUDGET else "UNDER budget"
     # raising the weight needs root (or CAP_SYS_NICE); otherwise the sessions keep nice 0
     weight = "nice -20" if os.geteuid() == 0 else "nice 0 (not root)"
     print(
-        f"{'sweep 10^4, -j 1 : -j 2':22s} wall {w1:7.3f} s : {w2:7.3f} s = {ratio:4.2f}x "
-        f"({met} >= {SWEEP_SPEEDUP_BUDGET}x)  cpu {c1:7.3f} s : {c2:7.3f} s  "
+        f"{'sweep 10^4, -j 1 : -j 2':22s} wall {w1:7.3f} s : {w2:7.3f} s = {w1 / w2:4.2f}x"
+        f"{_speedup_verdict(w1 / w2)}; the sweep phase {p1:6.3f} s : {p2:6.3f} s = "
+        f"{p1 / p2:4.2f}x{_speedup_verdict(p1 / p2)}; cpu {c1:6.3f} s : {c2:6.3f} s; "
         f"load {os.getloadavg()[0]:.1f}, each run a session of its own at {weight}",
         flush=True,
     )
+
+
+def _speedup_verdict(ratio: float) -> str:
+    met = "within budget" if ratio >= SWEEP_SPEEDUP_BUDGET else "UNDER budget"
+    return f" ({met} >= {SWEEP_SPEEDUP_BUDGET}x)"
 
 
 if __name__ == "__main__":
