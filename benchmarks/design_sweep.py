@@ -68,7 +68,18 @@ def _own_group() -> None:
 
 
 def run(cmd: list[str], cwd: Path, env: dict) -> tuple[float, float, str]:
-    """``(wall s, CPU s, stderr)`` of one child process (and its children)."""
+    """``(wall s, CPU s, stderr)`` of one child process (and its children); in a session of its
+    own when ``--priority`` is on."""
+    wall, cpu, _, err = child(cmd, cwd, env, own_group=PRIORITY["on"])
+    return wall, cpu, err
+
+
+def child(
+    cmd: list[str], cwd: Path, env: dict, own_group: bool = False
+) -> tuple[float, float, float, str]:
+    """``(wall s, CPU s, peak MiB, stderr)`` of one child process and its waited-for children
+    (``os.wait4``); ``own_group`` runs it in a session of its own (:func:`_own_group`).  Also
+    ``peers.py``'s measurement."""
     start = time.perf_counter()
     proc = subprocess.Popen(
         cmd,
@@ -77,14 +88,14 @@ def run(cmd: list[str], cwd: Path, env: dict) -> tuple[float, float, str]:
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
-        preexec_fn=_own_group if PRIORITY["on"] else None,
+        preexec_fn=_own_group if own_group else None,
     )
     err = proc.stderr.read()
     _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - start
     if os.waitstatus_to_exitcode(status) not in (0, 1):
         raise SystemExit(f"{' '.join(cmd)} failed: {err[-400:]}")
-    return wall, usage.ru_utime + usage.ru_stime, err
+    return wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024, err
 
 
 def maglev(checkout: Path | None = None) -> tuple[list[str], dict]:

@@ -33,10 +33,8 @@ import math
 import os
 import shutil
 import statistics
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import design_sweep  # benchmarks/ is the script's directory: on sys.path
@@ -64,19 +62,7 @@ def maglev() -> list[str]:
 
 def measure(cmd: list[str], cwd: Path, env: dict) -> tuple[float, float, float]:
     """(wall s, CPU s, peak MiB) of one child process."""
-    start = time.perf_counter()
-    proc = subprocess.Popen(
-        cmd,
-        cwd=cwd,
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-    )
-    _, status, usage = os.wait4(proc.pid, 0)
-    wall = time.perf_counter() - start
-    if os.waitstatus_to_exitcode(status) not in (0, 1):
-        raise SystemExit(f"{' '.join(cmd)} failed: {proc.stderr.read().decode()[-400:]}")
-    return wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024
+    return design_sweep.child(cmd, cwd, env)[:3]
 
 
 def octave_peer() -> tuple[list[str], Path] | None:
@@ -230,15 +216,16 @@ def sweep_jobs(runs: int, env: dict) -> None:
     the CPU between sessions (autogroup), so while other sessions keep both cores busy the two
     processes of ``-j 2`` get one session's share and the ratio would measure the machine.
     """
-    design_sweep.PRIORITY["on"] = True
     cmd = maglev() + ["sweep", "specs/inteco_mls.yaml", "-d", "state_feedback"]
     cmd += ["--over", "m=30g..60g:100", "--over", "x10=5mm..11mm:100"]
-    design_sweep.run(cmd + ["--set", "g=9.7899"], ROOT, env)  # warm-up: the plan, the .pyc files
+    # warm-up: the plan, the .pyc files
+    design_sweep.child(cmd + ["--set", "g=9.7899"], ROOT, env, own_group=True)
     times: dict[int, list[tuple[float, float, float]]] = {1: [], 2: []}
     for i in range(runs):
         for jobs in (1, 2):
             edit = f"g={9.79 + 1e-6 * (2 * i + jobs)}"
-            wall, cpu, err = design_sweep.run(cmd + ["-j", str(jobs), "--set", edit], ROOT, env)
+            edited = cmd + ["-j", str(jobs), "--set", edit]
+            wall, cpu, _, err = design_sweep.child(edited, ROOT, env, own_group=True)
             times[jobs].append((wall, cpu, design_sweep._phase(err) or math.nan))
     (w1, c1, p1), (w2, c2, p2) = (
         tuple(statistics.median(r[k] for r in times[j]) for k in range(3)) for j in (1, 2)
