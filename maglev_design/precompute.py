@@ -76,11 +76,7 @@ def generate(out: Path, specs: list[Path]) -> list[Path]:
     saved = {k: os.environ.get(k) for k in (*_ENV, "MAGLEV_CACHE_DIR")}
     with tempfile.TemporaryDirectory(prefix="maglev-precompute-") as cache:
         try:
-            for k, v in {**_ENV, "MAGLEV_CACHE_DIR": cache}.items():
-                if v is None:
-                    os.environ.pop(k, None)
-                else:
-                    os.environ[k] = v
+            _set_environment({**_ENV, "MAGLEV_CACHE_DIR": cache})
             formulas.RECORD = {}
             for spec in specs:
                 _design(spec)
@@ -88,12 +84,17 @@ def generate(out: Path, specs: list[Path]) -> list[Path]:
             recorded = dict(sorted(formulas.RECORD.items()))
         finally:
             formulas.RECORD = None
-            for k, v in saved.items():
-                if v is None:
-                    os.environ.pop(k, None)
-                else:
-                    os.environ[k] = v
+            _set_environment(saved)
         return _write(out, Path(cache) / "structure", recorded)
+
+
+def _set_environment(values: dict[str, str | None]) -> None:
+    """Set each variable, or unset it where the value is ``None``."""
+    for k, v in values.items():
+        if v is None:
+            os.environ.pop(k, None)
+        else:
+            os.environ[k] = v
 
 
 def _write(out: Path, structure: Path, recorded: dict) -> list[Path]:

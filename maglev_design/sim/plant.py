@@ -66,7 +66,9 @@ class NonlinearPlant:
         self._lambdas: dict = {}
         #: the model's parsed numeric plan (None: cold, switched off, or no operating point);
         #: the simulator builds its right-hand side from it (:mod:`maglev_design.sim.numeric_rhs`)
-        self.plan = _load_plan(spec) if plan else None
+        from maglev_design.model.plan import load_plan  # None while cold or without a model
+
+        self.plan = load_plan(spec) if plan else None
         numeric = _planned_functions(self.plan, self._args()) if self.plan is not None else None
         #: where ``f`` and the Jacobians come from: ``"plan"`` (sympy never imported) or ``"sympy"``
         self.route = "sympy" if numeric is None else "plan"
@@ -172,12 +174,15 @@ class NonlinearPlant:
     def h(self, x: np.ndarray, u: np.ndarray, params: Sequence) -> np.ndarray:
         """Outputs, shape ``(p, B)`` (with a plan from the spec's own trees, no sympy)."""
         if self.plan is not None:
-            from maglev_design.sim.arrays import model_outputs
-
-            fn = self._lambdas.get("h_arrays") or model_outputs(self.spec.model, self._args())
-            self._lambdas["h_arrays"] = fn
-            return _stack(fn(*x, *u, *params), x.shape[1:])
+            return _stack(self._planned_outputs(*x, *u, *params), x.shape[1:])
         return _stack(self._lambdified("h")(*x, *u, *params), x.shape[1:])
+
+    @functools.cached_property
+    def _planned_outputs(self):
+        """``h`` on numpy arrays from the spec's own trees (:func:`~maglev_design.sim.arrays.model_outputs`)."""
+        from maglev_design.sim.arrays import model_outputs
+
+        return model_outputs(self.spec.model, self._args())
 
     def ydot(self, x: np.ndarray, u: np.ndarray, params: Sequence) -> np.ndarray:
         """``dh/dx · f``: the exact output derivative (used by a continuous derivative action)."""
@@ -191,13 +196,6 @@ class NonlinearPlant:
             flat = _stack(fun(*x, *u, *params), batch)  # (rows*cols, B)
             out.append(np.moveaxis(flat.reshape(rows, cols, *batch), (0, 1), (-2, -1)))
         return tuple(out)
-
-
-def _load_plan(spec: Spec) -> dict | None:
-    """The model's parsed numeric plan, or ``None`` while it is cold or the model has none."""
-    from maglev_design.model.plan import load_plan
-
-    return load_plan(spec) if spec.operating_point is not None else None
 
 
 def _planned_functions(plan: dict, args: list[str]):
